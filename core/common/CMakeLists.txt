@@ -1,0 +1,3 @@
+scanstation_module(NAME common
+  SOURCES src/error.cpp src/clock.cpp src/files.cpp src/json_fields.cpp
+  PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)

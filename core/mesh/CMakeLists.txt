@@ -1,0 +1,3 @@
+scanstation_module(NAME mesh
+  SOURCES src/triangle_mesh.cpp
+  PUBLIC_DEPS scanstation::common)

@@ -1,0 +1,1 @@
+scanstation_test(NAME common_test SOURCES files_test.cpp DEPS scanstation::common)
