@@ -41,6 +41,10 @@ add_subdirectory(drivers)
 add_subdirectory(simulators)
 add_subdirectory(daemon)
 
+if(SCANSTATION_BENCHMARKS)
+  add_subdirectory(tests/bench)
+endif()
+
 if(SCANSTATION_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -30,6 +30,30 @@ Status syncPath(const fs::path& path, int flags) {
   return {};
 }
 
+// Writes all of `bytes` to a new file at `path`; on failure the partial file is removed.
+Status writeNewFile(const fs::path& path, std::span<const std::byte> bytes, bool sync) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return fail(ErrorCode::Io, path.string() + ": cannot create: " + systemError(errno));
+  std::size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      ::close(fd);
+      ::unlink(path.c_str());
+      return fail(ErrorCode::Io, path.string() + ": write failed: " + systemError(err));
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  if ((sync && ::fsync(fd) != 0) || ::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(path.c_str());
+    return fail(ErrorCode::Io, path.string() + ": flush failed: " + systemError(err));
+  }
+  return {};
+}
+
 }  // namespace
 
 Result<std::string> readFile(const fs::path& path) {
@@ -44,27 +68,11 @@ Result<std::string> readFile(const fs::path& path) {
   return data;
 }
 
+Status writeFile(const fs::path& path, std::span<const std::byte> bytes) { return writeNewFile(path, bytes, false); }
+
 Status writeFileAtomically(const fs::path& path, std::span<const std::byte> bytes) {
   const fs::path temp = path.string() + ".tmp-" + uniqueSuffix();
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) return fail(ErrorCode::Io, temp.string() + ": cannot create: " + systemError(errno));
-  std::size_t written = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      ::unlink(temp.c_str());
-      return fail(ErrorCode::Io, path.string() + ": write failed: " + systemError(err));
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(temp.c_str());
-    return fail(ErrorCode::Io, path.string() + ": flush failed: " + systemError(err));
-  }
+  if (auto ok = writeNewFile(temp, bytes, true); !ok) return ok;
   if (::rename(temp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     ::unlink(temp.c_str());
@@ -101,6 +109,14 @@ Result<StagingDirectory> StagingDirectory::create(const fs::path& finalPath) {
 
 Status StagingDirectory::commit() {
   if (committed_) return fail(ErrorCode::InvalidState, final_.string() + ": already committed");
+  // One syncfs for the whole folder instead of an fsync per file: the folder only becomes
+  // visible under its final name once everything in it is on disk.
+  const int fd = ::open(staging_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return fail(ErrorCode::Io, staging_.string() + ": cannot open to sync: " + systemError(errno));
+  const int rc = ::syncfs(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) return fail(ErrorCode::Io, staging_.string() + ": syncfs failed: " + systemError(err));
   std::error_code ec;
   if (fs::exists(final_, ec))
     return fail(ErrorCode::InvalidInput, final_.string() + ": appeared while writing; not overwritten");

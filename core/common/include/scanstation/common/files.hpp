@@ -12,6 +12,9 @@ namespace scanstation {
 
 Result<std::string> readFile(const std::filesystem::path& path);
 
+// Writes a whole file in place (for files inside a StagingDirectory, which is synced as a whole).
+Status writeFile(const std::filesystem::path& path, std::span<const std::byte> bytes);
+
 // Writes to a temporary file beside `path`, flushes it to disk, then renames it over `path`.
 Status writeFileAtomically(const std::filesystem::path& path, std::span<const std::byte> bytes);
 Status writeFileAtomically(const std::filesystem::path& path, std::string_view text);
@@ -28,7 +31,7 @@ class StagingDirectory {
   StagingDirectory(const StagingDirectory&) = delete;
   ~StagingDirectory();
 
-  // Where to write while staging.
+  // Where to write while staging. commit() flushes everything below it to disk first.
   const std::filesystem::path& path() const { return staging_; }
   const std::filesystem::path& finalPath() const { return final_; }
   Status commit();

@@ -3,6 +3,7 @@
 // millimetres. Algorithms that need connectivity build their own structure from it.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <vector>

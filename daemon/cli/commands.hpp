@@ -1,0 +1,40 @@
+#pragma once
+// The subcommands of `scanstation`. Each returns the process exit code and prints its own
+// one-line error ("scanstation <command>: <what is wrong>") to stderr.
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace scanstation::cli {
+
+struct SynthArguments {
+  std::filesystem::path body;
+  std::filesystem::path rig;
+  std::filesystem::path out;
+  std::uint64_t seed = 1;
+  std::optional<double> noise;
+  std::vector<std::string> dropHeads;
+  bool darkBand = false;
+  unsigned threads = 0;
+};
+int runSynth(const SynthArguments& args);
+
+struct CaptureArguments {
+  std::string rig;  // an address: sim:RECORDING[?faults]
+  std::filesystem::path out;
+  int frameTimeoutMs = 500;
+};
+int runCapture(const CaptureArguments& args);
+
+struct InspectArguments {
+  std::filesystem::path path;  // a recording folder or a rig definition (.toml)
+};
+int runInspect(const InspectArguments& args);
+
+// "scanstation <command>: <message>" on stderr; returns the exit code for failures.
+int reportError(std::string_view command, std::string_view message);
+
+}  // namespace scanstation::cli

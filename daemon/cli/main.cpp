@@ -1,0 +1,47 @@
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace scanstation::cli;
+  CLI::App app{"scanstation: the scan station's command-line tool. Every stage of the pipeline runs alone on files."};
+  app.require_subcommand(1);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "log progress (to stderr)");
+
+  SynthArguments synth;
+  auto* synthCommand = app.add_subcommand("synth", "render a recording of a body mesh as the rig would capture it");
+  synthCommand->add_option("--body", synth.body, "body mesh (OBJ, millimetres, standing on Y = 0, facing +Z)")->required();
+  synthCommand->add_option("--rig", synth.rig, "rig definition (config/rigs/*.toml)")->required();
+  synthCommand->add_option("--out", synth.out, "new recording folder (must not exist)")->required();
+  synthCommand->add_option("--seed", synth.seed, "noise seed: the same seed gives the same recording");
+  synthCommand->add_option("--noise", synth.noise, "camera read noise, in 8-bit levels (0: no noise at all)")
+      ->check(CLI::Range(0.0, 50.0));
+  synthCommand->add_option("--drop-head", synth.dropHeads, "a head that delivers nothing (repeatable)");
+  synthCommand->add_flag("--dark-band", synth.darkBand, "dark underwear at the hips (low reflectance)");
+  synthCommand->add_option("--threads", synth.threads, "worker threads (default: one per core)");
+
+  CaptureArguments capture;
+  auto* captureCommand = app.add_subcommand("capture", "record what a rig delivers into a new recording");
+  captureCommand->add_option("--rig", capture.rig, "rig address: sim:RECORDING[?pace=real&disconnect=HEAD:K&...]")->required();
+  captureCommand->add_option("--out", capture.out, "new recording folder (must not exist)")->required();
+  captureCommand->add_option("--frame-timeout-ms", capture.frameTimeoutMs, "longest wait for one frame")
+      ->check(CLI::Range(1, 60000));
+
+  InspectArguments inspect;
+  auto* inspectCommand = app.add_subcommand("inspect", "validate a recording (or a rig definition) and summarise it");
+  inspectCommand->add_option("path", inspect.path, "recording folder, or rig definition (.toml)")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  // Without -v only the command's own one-line result or error reaches the terminal.
+  spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::err);
+  if (*synthCommand) return runSynth(synth);
+  if (*captureCommand) return runCapture(capture);
+  return runInspect(inspect);
+}

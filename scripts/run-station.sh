@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Sets up a fresh Debian 12 machine, builds the station and runs it on the simulated rig:
+# synthesises a demo scan of a shipped body on the default 12-head rig, replays it through
+# the simulated rig at the rig's real pace into a new recording, and inspects that.
+# (Once the daemon lands, this starts scanstationd on the simulated rig and prints the UI's address.)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+scripts/build.sh
+demo=build/demo
+rm -rf "$demo" && mkdir -p "$demo"
+build/bin/scanstation synth --body tests/data/bodies/mh_male_average/body.obj \
+  --rig config/rigs/tc2-12.toml --out "$demo/synthesised" --dark-band
+build/bin/scanstation -v capture --rig "sim:$demo/synthesised?pace=real" --out "$demo/captured"
+build/bin/scanstation inspect "$demo/captured"
+echo "demo recordings in $demo/ (frames are PNG: $demo/captured/front-mid/00-white.png)"

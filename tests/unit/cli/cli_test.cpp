@@ -1,0 +1,166 @@
+// The scanstation tool as a user runs it: synth -> capture (replayed through the simulated
+// rig) -> inspect, and a clear one-line failure for each kind of bad input.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+
+#include "scanstation/io/recording.hpp"
+
+namespace scanstation {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kSource = SCANSTATION_SOURCE_DIR;
+
+struct CommandResult {
+  int exitCode = -1;
+  std::string output;  // stdout and stderr together
+};
+
+CommandResult run(const std::string& arguments) {
+  const std::string command = std::string(SCANSTATION_CLI) + " " + arguments + " 2>&1";
+  CommandResult result;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), int(buffer.size()), pipe) != nullptr) result.output += buffer.data();
+  const int status = ::pclose(pipe);
+  result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("scanstation-cli-" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    synthesised_ = root_ / "synthesised";
+    const CommandResult synth = run("synth --body " + (kSource / "tests/data/bodies/mh_male_average/body.obj").string() +
+                          " --rig " + (kSource / "config/rigs/tc2-12-test.toml").string() + " --out " +
+                          synthesised_.string() + " --seed 3 --drop-head left-high");
+    ASSERT_EQ(synth.exitCode, 0) << synth.output;
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+
+  static fs::path root_;
+  static fs::path synthesised_;
+};
+
+fs::path Cli::root_;
+fs::path Cli::synthesised_;
+
+// A failure is one line, naming the command, and the exit code is not 0.
+void expectOneLineFailure(const CommandResult& r, const std::string& command, const std::string& needle) {
+  EXPECT_NE(r.exitCode, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("scanstation " + command + ": ", 0), 0u) << r.output;
+  EXPECT_EQ(std::ranges::count(r.output, '\n'), 1) << r.output;
+  EXPECT_NE(r.output.find(needle), std::string::npos) << "expected '" << needle << "' in: " << r.output;
+}
+
+TEST_F(Cli, CaptureReproducesEveryFrameBitForBit) {
+  const fs::path captured = root_ / "captured";
+  const CommandResult capture = run("capture --rig sim:" + synthesised_.string() + " --out " + captured.string());
+  ASSERT_EQ(capture.exitCode, 0) << capture.output;
+
+  const auto original = Recording::open(synthesised_).value();
+  const auto copy = Recording::open(captured).value();
+  ASSERT_TRUE(copy.verify());
+  ASSERT_EQ(copy.manifest().heads.size(), original.manifest().heads.size());
+  EXPECT_EQ(copy.manifest().findHead("left-high"), nullptr) << "the dropped head stays dropped";
+  for (const auto& head : original.manifest().heads) {
+    const HeadRecording* other = copy.manifest().findHead(head.headId);
+    ASSERT_NE(other, nullptr) << head.headId;
+    ASSERT_EQ(other->frames.size(), head.frames.size());
+    for (std::size_t i = 0; i < head.frames.size(); ++i) {
+      EXPECT_EQ(other->frames[i].sha256, head.frames[i].sha256) << head.headId << " frame " << i;
+      EXPECT_EQ(other->frames[i].timestampUs, head.frames[i].timestampUs);
+      EXPECT_EQ(other->frames[i].exposureUs, head.frames[i].exposureUs);
+      EXPECT_EQ(copy.loadFrame(*other, i).value(), original.loadFrame(head, i).value());
+    }
+  }
+  EXPECT_NE(capture.output.find("no frames from left-high"), std::string::npos) << capture.output;
+}
+
+TEST_F(Cli, InspectSummarisesARecording) {
+  const CommandResult inspect = run("inspect " + synthesised_.string());
+  ASSERT_EQ(inspect.exitCode, 0) << inspect.output;
+  EXPECT_NE(inspect.output.find("11 of 12 delivered frames"), std::string::npos) << inspect.output;
+  EXPECT_NE(inspect.output.find("left-high"), std::string::npos);
+  EXPECT_NE(inspect.output.find("dropped out"), std::string::npos);
+  EXPECT_NE(inspect.output.find("coverage"), std::string::npos);
+  EXPECT_NE(inspect.output.find("ground truth: body.obj"), std::string::npos);
+}
+
+TEST_F(Cli, InspectPrintsTheDefaultRigsCaptureDuration) {
+  const CommandResult inspect = run("inspect " + (kSource / "config/rigs/tc2-12.toml").string());
+  ASSERT_EQ(inspect.exitCode, 0) << inspect.output;
+  EXPECT_NE(inspect.output.find("capture duration 1.467 s"), std::string::npos) << inspect.output;
+}
+
+TEST_F(Cli, AFaultDuringCaptureFailsAndLeavesNothingBehind) {
+  const fs::path out = root_ / "faulted";
+  const CommandResult r = run("capture --rig 'sim:" + synthesised_.string() + "?disconnect=front-mid:4' --out " + out.string());
+  expectOneLineFailure(r, "capture", "front-mid");
+  EXPECT_NE(r.output.find("disconnected after 4 frames"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& entry : fs::directory_iterator(root_))
+    EXPECT_EQ(entry.path().filename().string().find(".faulted"), std::string::npos) << "staging folder left: " << entry.path();
+}
+
+TEST_F(Cli, InspectRejectsACorruptedFrame) {
+  const fs::path copy = root_ / "corrupted";
+  fs::copy(synthesised_, copy, fs::copy_options::recursive);
+  const fs::path frame = copy / "front-low/05-gray1-inv.png";
+  {
+    std::FILE* f = std::fopen(frame.c_str(), "r+b");
+    ASSERT_NE(f, nullptr);
+    std::fseek(f, 100, SEEK_SET);
+    std::fputc(0x5a, f);
+    std::fclose(f);
+  }
+  expectOneLineFailure(run("inspect " + copy.string()), "inspect", "05-gray1-inv.png: checksum mismatch");
+}
+
+struct BadInput {
+  const char* name;
+  std::string arguments;
+  const char* command;
+  const char* needle;
+};
+
+TEST_F(Cli, EachBadInputGetsAOneLineReason) {
+  const std::string body = (kSource / "tests/data/bodies/mh_male_average/body.obj").string();
+  const std::string rig = (kSource / "config/rigs/tc2-12-test.toml").string();
+  const std::string out = (root_ / "never").string();
+  const std::vector<BadInput> cases = {
+      {"missing body", "synth --body /nonexistent.obj --rig " + rig + " --out " + out, "synth", "/nonexistent.obj"},
+      {"malformed body", "synth --body " + (kSource / "tests/data/malformed/obj/bad_index.obj").string() + " --rig " + rig + " --out " + out,
+       "synth", "bad_index.obj:"},
+      {"rig that is no TOML", "synth --body " + body + " --rig " + body + " --out " + out, "synth", "body.obj"},
+      {"existing output", "synth --body " + body + " --rig " + rig + " --out " + synthesised_.string(), "synth", "already exists"},
+      {"unknown head to drop", "synth --body " + body + " --rig " + rig + " --out " + out + " --drop-head nose", "synth", "nose"},
+      {"unknown rig backend", "capture --rig usb:0 --out " + out, "capture", "unknown backend"},
+      {"bad fault", "capture --rig 'sim:" + synthesised_.string() + "?explode=1' --out " + out, "capture", "explode"},
+      {"missing recording", "capture --rig sim:/nonexistent --out " + out, "capture", "/nonexistent"},
+      {"not a recording", "inspect " + root_.string(), "inspect", "manifest.json"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    expectOneLineFailure(run(c.arguments), c.command, c.needle);
+  }
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Cli, UsageErrorsExitNonZero) {
+  EXPECT_NE(run("").exitCode, 0);
+  EXPECT_NE(run("synth --rig x.toml").exitCode, 0);
+  EXPECT_NE(run("frobnicate").exitCode, 0);
+}
+
+}  // namespace
+}  // namespace scanstation
