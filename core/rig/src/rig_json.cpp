@@ -1,5 +1,6 @@
 #include "scanstation/rig/rig_json.hpp"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "scanstation/common/json_fields.hpp"
@@ -20,7 +21,9 @@ json modelToJson(const CameraModel& m) {
           {"cx", m.cx},       {"cy", m.cy},         {"distortion", m.distortion}};
 }
 
-Result<Eigen::Matrix3d> matrixFromJson(const JsonFields& fields, const std::string& key) {
+// A rotation matrix, checked here so that the message names its field ("rig.heads[2].rotation")
+// rather than only the head validate() would name. Same tolerance as validate().
+Result<Eigen::Matrix3d> rotationFromJson(const JsonFields& fields, const std::string& key) {
   auto rows = fields.array(key);
   if (!rows) return fail(rows.error());
   if (rows->size() != 3) return fail(ErrorCode::InvalidInput, fields.pathOf(key) + ": must be 3 rows of 3 numbers");
@@ -31,6 +34,8 @@ Result<Eigen::Matrix3d> matrixFromJson(const JsonFields& fields, const std::stri
       return fail(ErrorCode::InvalidInput, fields.pathOf(key) + ": must be 3 rows of 3 numbers");
     for (int c = 0; c < 3; ++c) m(r, c) = row[c].get<double>();
   }
+  if (!m.allFinite() || (m.transpose() * m - Eigen::Matrix3d::Identity()).norm() > 1e-6 || std::abs(m.determinant() - 1) > 1e-6)
+    return fail(ErrorCode::InvalidInput, fields.pathOf(key) + ": must be a proper rotation matrix (orthonormal, determinant 1)");
   return m;
 }
 
@@ -67,7 +72,7 @@ Result<Head> headFromJson(const JsonFields& f) {
   auto serial = f.string("serial");
   if (!serial) return fail(serial.error());
   head.serial = *serial;
-  auto rotation = matrixFromJson(f, "rotation");
+  auto rotation = rotationFromJson(f, "rotation");
   if (!rotation) return fail(rotation.error());
   auto position = vectorFromJson(f, "position_mm");
   if (!position) return fail(position.error());
@@ -87,7 +92,7 @@ Result<Head> headFromJson(const JsonFields& f) {
   if (!projector) return fail(projector.error());
   auto projectorModel = modelFromJson(*projector);
   if (!projectorModel) return fail(projectorModel.error());
-  auto projectorRotation = matrixFromJson(*projector, "rotation");
+  auto projectorRotation = rotationFromJson(*projector, "rotation");
   if (!projectorRotation) return fail(projectorRotation.error());
   auto projectorPosition = vectorFromJson(*projector, "position_mm");
   if (!projectorPosition) return fail(projectorPosition.error());

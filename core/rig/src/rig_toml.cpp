@@ -1,5 +1,7 @@
 #include "scanstation/rig/rig_toml.hpp"
 
+#include <charconv>
+#include <cmath>
 #include <map>
 #include <set>
 #include <toml++/toml.h>
@@ -8,6 +10,49 @@
 
 namespace scanstation {
 namespace {
+
+// validate() begins its messages with the place of the problem as a key path, the head's id
+// repeated in parentheses for people: "heads[3] (left-low).position_mm: ...",
+// "capture.schedule[2]: ...", "patterns.gray_bits: ...". Returns the deepest node of `root` on
+// that path, so that the message can name a line too (nullptr where not even the first key is
+// there). What is said of a head's camera or projector ("heads[0] (x).camera.exposure_us") is
+// looked up in the model table the head names ([cameras.<name>].exposure_us).
+const toml::node* nodeNamedBy(const toml::table& root, std::string_view message) {
+  std::string_view path = message.substr(0, message.find(": "));
+  const toml::node* node = &root;
+  const toml::node* deepest = nullptr;
+  std::string_view previousKey;
+  while (!path.empty() && node != nullptr) {
+    if (path.front() == '[') {
+      const std::size_t close = path.find(']');
+      std::size_t index = 0;
+      if (close == std::string_view::npos ||
+          std::from_chars(path.data() + 1, path.data() + close, index).ptr != path.data() + close)
+        break;
+      path.remove_prefix(close + 1);
+      const toml::array* array = node->as_array();
+      node = array != nullptr ? array->get(index) : nullptr;
+    } else if (path.starts_with(" (")) {
+      const std::size_t close = path.find(").");
+      path = close == std::string_view::npos ? std::string_view{} : path.substr(close + 1);
+      continue;
+    } else {
+      if (path.front() == '.') path.remove_prefix(1);
+      const std::string_view key = path.substr(0, path.find_first_of(".[ "));
+      if (key.empty()) break;
+      path.remove_prefix(key.size());
+      if (const auto model = node->value<std::string>(); model && (previousKey == "camera" || previousKey == "projector")) {
+        const toml::node* models = root.get(previousKey == "camera" ? "cameras" : "projectors");
+        node = models != nullptr && models->is_table() ? models->as_table()->get(*model) : nullptr;
+      }
+      const toml::table* table = node != nullptr ? node->as_table() : nullptr;
+      node = table != nullptr ? table->get(key) : nullptr;
+      previousKey = key;
+    }
+    if (node != nullptr) deepest = node;
+  }
+  return deepest;
+}
 
 // Reads one rig file; remembers its name so that every message can say where.
 class RigTomlReader {
@@ -21,10 +66,14 @@ class RigTomlReader {
   std::map<std::string, CameraSpec> cameras_;
   std::map<std::string, CameraModel> projectors_;
 
+  // "file:line", or "file" where the node is unknown or has no line.
+  std::string location(const toml::node* node) const {
+    if (node == nullptr || node->source().begin.line == 0) return source_;
+    return source_ + ":" + std::to_string(node->source().begin.line);
+  }
+
   Error error(const toml::node* node, const std::string& path, const std::string& what) const {
-    std::string where = source_;
-    if (node != nullptr && node->source().begin.line > 0) where += ":" + std::to_string(node->source().begin.line);
-    return Error{ErrorCode::InvalidInput, where + ": " + path + ": " + what};
+    return Error{ErrorCode::InvalidInput, location(node) + ": " + path + ": " + what};
   }
 
   Status checkKeys(const toml::table& table, const std::string& path, const std::set<std::string>& allowed) const {
@@ -46,8 +95,11 @@ class RigTomlReader {
   Result<double> number(const toml::table& parent, const std::string& key, const std::string& path) const {
     const toml::node* node = parent.get(key);
     if (node == nullptr) return fail(error(&parent, join(path, key), "missing value"));
-    if (auto v = node->value<double>(); v && node->is_number()) return *v;
-    return fail(error(node, join(path, key), "must be a number"));
+    if (!node->is_number()) return fail(error(node, join(path, key), "must be a number"));
+    // TOML spells inf and nan; no length, angle or rate of a rig may be either.
+    const double v = *node->value<double>();
+    if (!std::isfinite(v)) return fail(error(node, join(path, key), "must be a finite number"));
+    return v;
   }
 
   Result<int> integer(const toml::table& parent, const std::string& key, const std::string& path) const {
@@ -78,6 +130,7 @@ class RigTomlReader {
       const toml::node& item = *array->get(i);
       if (!item.is_number()) return fail(error(&item, join(path, key), "must be an array of " + std::to_string(N) + " numbers"));
       out[i] = *item.value<double>();
+      if (!std::isfinite(out[i])) return fail(error(&item, join(path, key), "must hold finite numbers"));
     }
     return out;
   }
@@ -279,7 +332,7 @@ Result<RigDefinition> RigTomlReader::read(const toml::table& root) {
   if (!schedule) return fail(schedule.error());
   rig.schedule = std::move(*schedule);
 
-  if (auto ok = validate(rig); !ok) return fail(ok.error().context(source_));
+  if (auto ok = validate(rig); !ok) return fail(ok.error().context(location(nodeNamedBy(root, ok.error().message))));
   return rig;
 }
 
