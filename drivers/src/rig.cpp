@@ -55,6 +55,7 @@ Status Rig::open() {
     if (auto ok = checkState("open", {State::Closed}); !ok) return ok;
   }
   const auto start = clock_->now();
+  interlockOpen_ = false;  // a backend that finds the interlock open reports it as an event
   if (auto ok = doOpen(); !ok) {
     log()->error("open failed: {}", ok.error().message);
     return ok;

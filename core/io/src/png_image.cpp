@@ -52,6 +52,12 @@ Result<GrayImage> decodePng(std::span<const std::byte> bytes, std::string_view s
   PngImage png;
   if (!png_image_begin_read_from_memory(&png.image, bytes.data(), bytes.size()))
     return fail(ErrorCode::Corrupt, where + ": unreadable PNG header: " + png.image.message);
+  // A crafted header must not make us allocate gigabytes: no camera of ours is this large.
+  constexpr png_uint_32 kMaxSide = 16384;
+  if (png.image.width > kMaxSide || png.image.height > kMaxSide)
+    return fail(ErrorCode::InvalidInput, where + ": PNG of " + std::to_string(png.image.width) + "x" +
+                                             std::to_string(png.image.height) + " is larger than any camera (" +
+                                             std::to_string(kMaxSide) + " per side)");
   // Frames are 8-bit gray; refuse to silently convert colour or 16-bit images.
   if (png.image.format != PNG_FORMAT_GRAY)
     return fail(ErrorCode::InvalidInput, where + ": PNG is not 8-bit grayscale");

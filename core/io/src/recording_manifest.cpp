@@ -191,6 +191,9 @@ std::string manifestToJsonText(const RecordingManifest& manifest) {
 }
 
 Result<RecordingManifest> parseManifest(std::string_view text, std::string_view source) {
+  // Said plainly: an empty manifest is what an interrupted copy or a full disk leaves.
+  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos)
+    return fail(ErrorCode::InvalidInput, std::string(source) + ": malformed JSON: the file is empty");
   json root;
   try {
     root = json::parse(text);

@@ -7,6 +7,13 @@
 
 namespace scanstation {
 namespace fs = std::filesystem;
+namespace {
+
+Error finishedError(const fs::path& folder) {
+  return Error{ErrorCode::InvalidState, folder.string() + ": the recording is already finished"};
+}
+
+}  // namespace
 
 struct RecordingWriter::State {
   StagingDirectory staging;
@@ -14,6 +21,10 @@ struct RecordingWriter::State {
   std::vector<PatternFrame> patterns;
   // Per head of the rig: its frames by pattern index, std::nullopt until written.
   std::vector<std::vector<std::optional<FrameRecord>>> frames;
+  // Per head and pattern index: an addFrame has taken the slot (it may still be writing), so
+  // that a second frame for it is refused before it can overwrite the first one's file.
+  std::vector<std::vector<bool>> claimed;
+  bool finished = false;
   std::mutex mutex;
 };
 
@@ -30,10 +41,11 @@ Result<RecordingWriter> RecordingWriter::create(const fs::path& folder, const Ri
     if (!fs::create_directory(staging->path() / head.id, ec))
       return fail(ErrorCode::Io, (staging->path() / head.id).string() + ": cannot create: " + ec.message());
   }
-  auto state = std::unique_ptr<State>(new State{std::move(*staging), {}, rig.patterns.frames(), {}, {}});
+  auto state = std::unique_ptr<State>(new State{std::move(*staging), {}, rig.patterns.frames(), {}, {}, false, {}});
   state->manifest.createdBy = std::move(createdBy);
   state->manifest.rig = rig;
   state->frames.assign(rig.heads.size(), std::vector<std::optional<FrameRecord>>(state->patterns.size()));
+  state->claimed.assign(rig.heads.size(), std::vector<bool>(state->patterns.size(), false));
   return RecordingWriter(std::move(state));
 }
 
@@ -53,17 +65,27 @@ Status RecordingWriter::addFrame(const FrameInfo& info, const GrayImage& image) 
   char name[64];
   std::snprintf(name, sizeof name, "%02zu-%s.png", info.index, pattern.name().c_str());
   const std::string file = info.headId + "/" + name;
+  {
+    std::lock_guard lock(state_->mutex);
+    if (state_->finished) return fail(finishedError(state_->staging.finalPath()));
+    if (state_->claimed[headIndex][info.index]) return fail(ErrorCode::InvalidInput, file + ": written twice");
+    state_->claimed[headIndex][info.index] = true;
+  }
 
   // Encoding, hashing and writing run outside the lock: they are what several threads share.
-  auto png = encodePng(image);
-  if (!png) return fail(png.error().context(file));
-  if (auto ok = writeFile(state_->staging.path() / file, *png); !ok) return ok;
-  FrameRecord record{file, pattern, info.exposureUs, info.timestampUs, png->size(), sha256Hex(*png)};
+  auto record = [&]() -> Result<FrameRecord> {
+    auto png = encodePng(image);
+    if (!png) return fail(png.error().context(file));
+    if (auto ok = writeFile(state_->staging.path() / file, *png); !ok) return fail(ok.error());
+    return FrameRecord{file, pattern, info.exposureUs, info.timestampUs, png->size(), sha256Hex(*png)};
+  }();
 
   std::lock_guard lock(state_->mutex);
-  auto& slot = state_->frames[headIndex][info.index];
-  if (slot) return fail(ErrorCode::InvalidInput, file + ": written twice");
-  slot = std::move(record);
+  if (!record) {
+    state_->claimed[headIndex][info.index] = false;  // the frame may be given again
+    return fail(record.error());
+  }
+  state_->frames[headIndex][info.index] = std::move(*record);
   return {};
 }
 
@@ -79,13 +101,18 @@ void RecordingWriter::setGroundTruth(GroundTruth truth) {
 
 Status RecordingWriter::finish() {
   std::lock_guard lock(state_->mutex);
+  if (state_->finished) return fail(finishedError(state_->staging.finalPath()));
   RecordingManifest& manifest = state_->manifest;
   manifest.heads.clear();
   for (std::size_t h = 0; h < manifest.rig.heads.size(); ++h) {
     const Head& head = manifest.rig.heads[h];
     const auto& slots = state_->frames[h];
     const auto written = std::ranges::count_if(slots, [](const auto& s) { return s.has_value(); });
-    if (written == 0) continue;  // the head delivered nothing: it dropped out
+    if (written == 0) {  // the head delivered nothing: it dropped out, and leaves no folder
+      std::error_code ec;
+      fs::remove(state_->staging.path() / head.id, ec);
+      continue;
+    }
     if (written != std::ssize(slots)) {
       const auto missing = std::ranges::find_if(slots, [](const auto& s) { return !s.has_value(); }) - slots.begin();
       return fail(ErrorCode::InvalidInput, head.id + ": has " + std::to_string(written) + " of " +
@@ -101,7 +128,9 @@ Status RecordingWriter::finish() {
   }
   std::ranges::stable_sort(manifest.events, {}, &RecordedEvent::timestampUs);
   if (auto ok = writeFileAtomically(state_->staging.path() / "manifest.json", manifestToJsonText(manifest)); !ok) return ok;
-  return state_->staging.commit();
+  if (auto ok = state_->staging.commit(); !ok) return ok;
+  state_->finished = true;
+  return {};
 }
 
 }  // namespace scanstation

@@ -15,11 +15,19 @@ Result<std::unique_ptr<SimulatedRig>> SimulatedRig::create(SimulatedRigOptions o
   auto recording = Recording::open(options.recording);
   if (!recording) return fail(recording.error());
   const RigDefinition& rig = recording->manifest().rig;
-  for (const auto* faults : {&options.disconnects, &options.timeouts, &options.corruptions}) {
+  const auto frameCount = std::size_t(rig.patterns.frameCount());
+  for (const auto& [key, faults] : {std::pair{"disconnect", &options.disconnects},
+                                    {"timeout", &options.timeouts},
+                                    {"corrupt", &options.corruptions}}) {
     for (const auto& fault : *faults) {
       if (rig.findHead(fault.headId) == nullptr)
         return fail(ErrorCode::InvalidInput, "simulated rig: a fault names head '" + fault.headId + "', which rig " +
                                                  rig.name + " does not have");
+      // A fault past the last frame would never fire, and a test relying on it would pass unseen.
+      if (fault.frame >= frameCount)
+        return fail(ErrorCode::InvalidInput, "simulated rig: " + std::string(key) + "=" + fault.headId + ":" +
+                                                 std::to_string(fault.frame) + ": a head of rig " + rig.name + " has " +
+                                                 std::to_string(frameCount) + " frames, numbered from 0");
     }
   }
   return std::unique_ptr<SimulatedRig>(new SimulatedRig(std::move(*recording), std::move(options), std::move(clock)));

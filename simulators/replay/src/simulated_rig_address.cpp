@@ -1,9 +1,12 @@
 #include <charconv>
+#include <cstdint>
 
 #include "scanstation/simulators/simulated_rig.hpp"
 
 namespace scanstation {
 namespace {
+
+constexpr std::int64_t kMaxInterlockMs = 24LL * 3600 * 1000;  // a day: far longer than any scan
 
 Error bad(std::string_view address, const std::string& what) {
   return Error{ErrorCode::InvalidInput, "rig address '" + std::string(address) + "': " + what};
@@ -54,8 +57,10 @@ Result<SimulatedRigOptions> parseSimulatedRigAddress(std::string_view address) {
       auto& list = key == "disconnect" ? options.disconnects : key == "timeout" ? options.timeouts : options.corruptions;
       list.push_back(std::move(*fault));
     } else if (key == "interlock_ms") {
+      // from_chars also reads "nan", "inf" and 1e300, which no Microseconds can hold.
       double ms = 0;
-      if (!parseNumber(value, ms) || ms < 0) return fail(bad(address, "interlock_ms must be a number of milliseconds >= 0"));
+      if (!parseNumber(value, ms) || !(ms >= 0 && ms <= kMaxInterlockMs))
+        return fail(bad(address, "interlock_ms must be a number of milliseconds in 0.." + std::to_string(kMaxInterlockMs)));
       options.interlockOpensAt = Microseconds(static_cast<std::int64_t>(ms * 1000));
     } else {
       return fail(bad(address, "unknown key '" + std::string(key) + "' (pace, disconnect, timeout, corrupt, interlock_ms)"));

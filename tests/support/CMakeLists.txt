@@ -1,0 +1,8 @@
+# Helpers shared by the unit tests: a small, valid recording of the test rig, temp folders and an
+# assertion on error values.
+add_library(scanstation_test_support STATIC test_recording.cpp)
+target_include_directories(scanstation_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scanstation_test_support PUBLIC scanstation::io GTest::gtest PRIVATE scanstation_warnings)
+# The repository root, for config/rigs/tc2-12-test.toml.
+get_filename_component(SCANSTATION_TEST_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+target_compile_definitions(scanstation_test_support PRIVATE SCANSTATION_SOURCE_DIR="${SCANSTATION_TEST_ROOT}")

@@ -1,0 +1,1 @@
+scanstation_test(NAME simulators_test SOURCES simulated_rig_test.cpp DEPS scanstation::replay scanstation_test_support)
