@@ -100,14 +100,17 @@ Status SimulatedRig::doCapture(std::size_t, const std::vector<std::string>& head
     const std::string& id = p.head->headId;
     const FrameRecord& record = p.head->frames[p.index];
     const std::string where = "head " + id + " (serial " + p.head->serial + ")";
-    if (options_.interlockOpensAt && p.timestamp >= *options_.interlockOpensAt) {
+    // Paced, the interlock opens when its time comes: wait for the earlier of it and the frame.
+    const bool interlockDue = options_.interlockOpensAt && p.timestamp >= *options_.interlockOpensAt;
+    const Microseconds due = interlockDue ? std::max(*options_.interlockOpensAt, sceneStart) : p.timestamp;
+    if (options_.realTimePacing && !waitUntil(clockStart + (due - sceneStart)))
+      return fail(ErrorCode::Aborted, "capture aborted");
+    if (interlockDue) {
       emit({RigEventKind::InterlockOpened, clock().now(), "",
             "door interlock opened " + millisecondsText(*options_.interlockOpensAt) + " into the scan"});
       return fail(ErrorCode::Interlock, "the door interlock opened " + millisecondsText(*options_.interlockOpensAt) +
                                             " into the scan: projectors off, capture stopped");
     }
-    if (options_.realTimePacing && !waitUntil(clockStart + (p.timestamp - sceneStart)))
-      return fail(ErrorCode::Aborted, "capture aborted");
     if (findFault(options_.disconnects, id, p.index) != nullptr) {
       disconnectedByFault_.insert(id);
       emit({RigEventKind::HeadDisconnected, clock().now(), id, where + " disconnected after " + std::to_string(p.index) + " frames"});
