@@ -10,8 +10,8 @@ packages=(
   # core, simulators and the command-line tool
   libeigen3-dev libembree-dev libpng-dev libssl-dev
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libspdlog-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # tests and benchmarks (PCL is the textbook baseline the cloud benchmark compares against)
+  libgtest-dev libgmock-dev libbenchmark-dev libpcl-dev
 )
 
 missing=()

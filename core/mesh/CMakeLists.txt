@@ -1,3 +1,4 @@
 scanstation_module(NAME mesh
-  SOURCES src/triangle_mesh.cpp
-  PUBLIC_DEPS scanstation::common)
+  SOURCES src/triangle_mesh.cpp src/mesh_distance.cpp
+  PUBLIC_DEPS scanstation::common
+  PRIVATE_DEPS embree)

@@ -29,6 +29,12 @@ struct CaptureArguments {
 };
 int runCapture(const CaptureArguments& args);
 
+struct ProcessArguments {
+  std::filesystem::path recording;
+  std::filesystem::path out;
+};
+int runProcess(const ProcessArguments& args);
+
 struct InspectArguments {
   std::filesystem::path path;  // a recording folder or a rig definition (.toml)
 };

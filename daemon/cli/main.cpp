@@ -30,6 +30,11 @@ int main(int argc, char** argv) {
   captureCommand->add_option("--frame-timeout-ms", capture.frameTimeoutMs, "longest wait for one frame")
       ->check(CLI::Range(1, 60000));
 
+  ProcessArguments process;
+  auto* processCommand = app.add_subcommand("process", "turn a recording's frames into one clean body cloud (cloud.ply, report.json)");
+  processCommand->add_option("recording", process.recording, "recording folder")->required();
+  processCommand->add_option("--out", process.out, "new output folder (must not exist)")->required();
+
   InspectArguments inspect;
   auto* inspectCommand = app.add_subcommand("inspect", "validate a recording (or a rig definition) and summarise it");
   inspectCommand->add_option("path", inspect.path, "recording folder, or rig definition (.toml)")->required();
@@ -43,5 +48,6 @@ int main(int argc, char** argv) {
   spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::err);
   if (*synthCommand) return runSynth(synth);
   if (*captureCommand) return runCapture(capture);
+
   return runInspect(inspect);
 }

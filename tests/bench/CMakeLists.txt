@@ -3,3 +3,11 @@ find_package(benchmark REQUIRED)
 add_executable(scanstation_bench synth_bench.cpp)
 target_link_libraries(scanstation_bench PRIVATE scanstation::synth benchmark::benchmark scanstation_warnings)
 target_compile_definitions(scanstation_bench PRIVATE SCANSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The cloud pipeline against the textbook one on PCL (the only place PCL is used: the baseline).
+find_package(PCL 1.13 REQUIRED COMPONENTS common filters features search kdtree)
+add_executable(scanstation_cloud_bench cloud_bench.cpp)
+target_include_directories(scanstation_cloud_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(scanstation_cloud_bench PRIVATE ${PCL_DEFINITIONS} SCANSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(scanstation_cloud_bench PRIVATE scanstation_scan_fixtures scanstation::io benchmark::benchmark
+  ${PCL_LIBRARIES} scanstation_warnings)

@@ -6,3 +6,9 @@ target_link_libraries(scanstation_test_support PUBLIC scanstation::io GTest::gte
 # The repository root, for config/rigs/tc2-12-test.toml.
 get_filename_component(SCANSTATION_TEST_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 target_compile_definitions(scanstation_test_support PRIVATE SCANSTATION_SOURCE_DIR="${SCANSTATION_TEST_ROOT}")
+
+# Scans synthesised straight into memory (no PNG round trip) and their ground-truth checks:
+# for the cloud's accuracy tests and benchmark.
+add_library(scanstation_scan_fixtures STATIC scan_fixtures.cpp)
+target_include_directories(scanstation_scan_fixtures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scanstation_scan_fixtures PUBLIC scanstation::synth scanstation::fusion PRIVATE scanstation_warnings)

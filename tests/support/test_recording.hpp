@@ -29,7 +29,7 @@ namespace scanstation::test {
 inline constexpr std::int64_t kHeadLagUs = 40;
 inline constexpr std::int64_t kGroupGapUs = 5'000;
 
-// The rig of config/rigs/tc2-12-test.toml (12 heads, 4 groups, 18 patterns) with its cameras
+// The rig of config/rigs/tc2-12-test.toml (12 heads, 6 groups of 2, 18 patterns) with its cameras
 // scaled down to kTestCameraWidth x kTestCameraHeight, the same field of view, so that a whole
 // recording (216 small PNGs) is written and read in well under a second. Loaded once; throws
 // std::runtime_error with the loader's message when it cannot be loaded (GoogleTest reports it

@@ -35,7 +35,7 @@ Eigen::Vector2d CameraModel::undistortNormalized(const Eigen::Vector2d& distorte
   for (int i = 0; i < 20; ++i) {
     const Eigen::Vector2d error = distortNormalized(p) - distorted;
     p -= error;
-    if (error.squaredNorm() < 1e-24) break;
+    if (error.squaredNorm() < 1e-20) break;
   }
   return p;
 }

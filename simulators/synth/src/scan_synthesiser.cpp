@@ -5,35 +5,14 @@
 #include <cmath>
 #include <thread>
 
+#include "scanstation/common/parallel.hpp"
+
 namespace scanstation {
 namespace {
 
 constexpr double kReferenceExposureUs = 8000;
 constexpr double kReferenceDistanceMm = 1000;
 constexpr float kShadowRayOffsetMm = 0.05f;
-
-// Runs fn(i) for i in [0, n) on `threads` threads; the first error wins and stops the rest.
-Status parallelFor(std::size_t n, unsigned threads, const std::function<Status(std::size_t)>& fn) {
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::optional<Error> firstError;
-  std::mutex errorMutex;
-  auto worker = [&] {
-    for (std::size_t i = next++; i < n && !failed; i = next++) {
-      if (auto ok = fn(i); !ok) {
-        std::lock_guard lock(errorMutex);
-        if (!firstError) firstError = ok.error();
-        failed = true;
-      }
-    }
-  };
-  std::vector<std::jthread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  pool.clear();
-  if (firstError) return fail(*firstError);
-  return {};
-}
 
 struct GroupProjector {
   Pose worldFromProjector;
@@ -171,7 +150,7 @@ class HeadRenderer {
   }
 
   unsigned threads() const {
-    return options_.threads != 0 ? options_.threads : std::max(1u, std::thread::hardware_concurrency());
+    return options_.threads != 0 ? options_.threads : defaultThreadCount();
   }
 
  private:
@@ -184,6 +163,10 @@ class HeadRenderer {
 }  // namespace
 
 Result<SynthReport> ScanSynthesiser::render(const RigDefinition& rig, RecordingWriter& writer) const {
+  return render(rig, [&](const RecordingWriter::FrameInfo& info, GrayImage&& image) { return writer.addFrame(info, image); });
+}
+
+Result<SynthReport> ScanSynthesiser::render(const RigDefinition& rig, const FrameSink& sink) const {
   for (const auto& id : options_.droppedHeads) {
     if (rig.findHead(id) == nullptr) return fail(ErrorCode::InvalidInput, "cannot drop head '" + id + "': rig " + rig.name + " has no such head");
   }
@@ -213,9 +196,9 @@ Result<SynthReport> ScanSynthesiser::render(const RigDefinition& rig, RecordingW
       headReport.headId = head->id;
       const HeadView view = renderer.view(*head, projectors, headReport);
       auto ok = parallelFor(patterns.size(), renderer.threads(), [&](std::size_t f) -> Status {
-        const GrayImage image = renderer.frame(*head, headIndex, view, patterns[f], f, projectors);
+        GrayImage image = renderer.frame(*head, headIndex, view, patterns[f], f, projectors);
         const auto timestamp = std::int64_t(std::llround((groupStartSeconds + double(f) * framePeriod) * 1e6));
-        return writer.addFrame({head->id, f, head->camera.exposureUs, timestamp}, image);
+        return sink({head->id, f, head->camera.exposureUs, timestamp}, std::move(image));
       });
       if (!ok) return fail(ok.error());
       report.frames += patterns.size();

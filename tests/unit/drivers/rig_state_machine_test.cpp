@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <set>
@@ -170,12 +171,17 @@ RigConfiguration withTimeout(Microseconds timeout) {
   return configuration;
 }
 
-// The test rig's cameras run at 60 fps: a frame period of 16666.7 us.
+// The longest exposure that fits one frame period of `head`'s camera, in whole microseconds
+// (11111 us at the test rig's 90 fps).
+int framePeriodUs(const std::string& head) { return static_cast<int>(1e6 / testRig().findHead(head)->camera.fps); }
+
+// 20 ms is longer than a frame at any rate above 50 fps; exposures at the very edge of the frame
+// period, which the rig's frame rate sets, are tested below.
 INSTANTIATE_TEST_SUITE_P(
     StateMachine, RigBadConfigurationTest,
     ::testing::Values(BadConfiguration{"UnknownHead", withExposure("ghost", 5000), {"no head 'ghost'", "tc2-12-test"}},
-                      BadConfiguration{"ExposureLongerThanTheFrame", withExposure("back-mid", 16667),
-                                       {"back-mid", "exposure 16667 us", "frame period"}},
+                      BadConfiguration{"ExposureLongerThanTheFrame", withExposure("back-mid", 20000),
+                                       {"back-mid", "exposure 20000 us", "frame period"}},
                       BadConfiguration{"ZeroExposure", withExposure("back-mid", 0), {"back-mid", "exposure 0 us"}},
                       BadConfiguration{"NegativeExposure", withExposure("left-low", -1), {"left-low", "exposure -1 us"}},
                       BadConfiguration{"ZeroTimeout", withTimeout(Microseconds::zero()), {"frame timeout"}},
@@ -184,8 +190,17 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST_F(RigStateMachineTest, AnExposureOfAWholeFramePeriodIsAccepted) {
   reach(S::Open);
-  EXPECT_TRUE(rig_->configure(withExposure("back-mid", 16666)));
+  const Status configured = rig_->configure(withExposure("back-mid", framePeriodUs("back-mid")));
+  EXPECT_TRUE(configured) << configured.error().message;
   EXPECT_EQ(rig_->state(), S::Configured);
+}
+
+TEST_F(RigStateMachineTest, AnExposureAMicrosecondLongerThanTheFramePeriodIsRejected) {
+  reach(S::Open);
+  const int exposureUs = framePeriodUs("back-mid") + 1;
+  EXPECT_TRUE(failsWith(rig_->configure(withExposure("back-mid", exposureUs)), ErrorCode::InvalidInput,
+                        {"back-mid", "exposure " + std::to_string(exposureUs) + " us", "frame period"}));
+  EXPECT_EQ(rig_->state(), S::Open);
 }
 
 TEST_F(RigStateMachineTest, CaptureRefusesAGroupPastTheSchedule) {
@@ -229,7 +244,8 @@ INSTANTIATE_TEST_SUITE_P(StateMachine, RigCloseTest,
 // --- against a scripted backend ----------------------------------------------------------------
 
 // A backend whose heads deliver what the test says: by default every frame of the pattern set
-// in order; `script` may change that list before it is delivered.
+// in order, at the pace and exposure of each head's camera; `script` may change that list
+// before it is delivered.
 class ScriptedRig final : public Rig {
  public:
   explicit ScriptedRig(const RigDefinition& definition) : Rig(definition, std::make_shared<FakeClock>()) {}
@@ -253,8 +269,11 @@ class ScriptedRig final : public Rig {
     const auto patterns = definition().patterns.frames();
     std::vector<Frame> frames;
     for (std::size_t i = 0; i < patterns.size(); ++i) {
-      for (const auto& id : heads)
-        frames.push_back({id, i, patterns[i], 8000, Microseconds(std::int64_t(i) * 16'667), test::testFrame(definition(), id, i)});
+      for (const auto& id : heads) {
+        const CameraSpec& camera = definition().findHead(id)->camera;
+        const Microseconds timestamp(std::llround(double(i) * 1e6 / camera.fps));
+        frames.push_back({id, i, patterns[i], camera.exposureUs, timestamp, test::testFrame(definition(), id, i)});
+      }
     }
     if (script) script(frames);
     for (Frame& frame : frames) {
@@ -297,17 +316,30 @@ TEST_F(ScriptedRigTest, AFailedOpenLeavesTheRigClosedAndOpenCanBeRetried) {
   EXPECT_EQ(rig_.state(), S::Open);
 }
 
+// The second head of group 0 and the first of group 1 are absent: each group captures the other.
 TEST_F(ScriptedRigTest, HeadsAbsentAtOpenAreMissingFromCapturesAndNotAsked) {
-  const auto& group = testRig().schedule[0];
-  rig_.absentHeads = {group[1], group[3]};
+  const auto& first = testRig().schedule[0];
+  const auto& second = testRig().schedule[1];
+  ASSERT_EQ(first.size(), 2u);
+  ASSERT_EQ(second.size(), 2u);
+  rig_.absentHeads = {first[1], second[0]};
   openAndConfigure();
-  auto report = capture();
+
+  auto report = capture(0);
   ASSERT_TRUE(report) << report.error().message;
-  EXPECT_EQ(report->headsMissing, (std::vector<std::string>{group[1], group[3]}));
-  EXPECT_EQ(report->headsCaptured, (std::vector<std::string>{group[0], group[2]}));
+  EXPECT_EQ(report->headsMissing, (std::vector<std::string>{first[1]}));
+  EXPECT_EQ(report->headsCaptured, (std::vector<std::string>{first[0]}));
   ASSERT_EQ(rig_.captureCalls.size(), 1u);
   EXPECT_EQ(rig_.captureCalls[0], report->headsCaptured);
-  EXPECT_EQ(delivered_.size(), 2 * std::size_t(testRig().patterns.frameCount()));
+  EXPECT_EQ(delivered_.size(), std::size_t(testRig().patterns.frameCount()));
+
+  report = capture(1);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_EQ(report->headsMissing, (std::vector<std::string>{second[0]}));
+  EXPECT_EQ(report->headsCaptured, (std::vector<std::string>{second[1]}));
+  ASSERT_EQ(rig_.captureCalls.size(), 2u);
+  EXPECT_EQ(rig_.captureCalls[1], report->headsCaptured);
+  EXPECT_EQ(delivered_.size(), std::size_t(testRig().patterns.frameCount()));
 }
 
 TEST_F(ScriptedRigTest, AGroupWithNoConnectedHeadCapturesNothingWithoutAskingTheBackend) {
@@ -336,6 +368,9 @@ class ScriptedRigBadDeliveryTest : public ScriptedRigTest, public ::testing::Wit
 
 TEST_P(ScriptedRigBadDeliveryTest, StopsTheCaptureNamingTheHead) {
   const BadDelivery& c = GetParam();
+  // The table below is written against this group of 18 patterns.
+  ASSERT_EQ(testRig().schedule[0], (std::vector<std::string>{"front-low", "back-high"}));
+  ASSERT_EQ(testRig().patterns.frameCount(), 18);
   rig_.script = c.script;
   openAndConfigure();
   EXPECT_TRUE(failsWith(capture(), c.code, c.problem));
@@ -344,22 +379,23 @@ TEST_P(ScriptedRigBadDeliveryTest, StopsTheCaptureNamingTheHead) {
   EXPECT_EQ(rig_.state(), S::Configured);
 }
 
-// Frames are listed frame index by frame index, the group's 4 heads within each.
+// Frames are listed frame index by frame index, group 0's 2 heads within each: f[2 * i] is
+// front-low's frame i, f[2 * i + 1] back-high's.
 INSTANTIATE_TEST_SUITE_P(
     Deliveries, ScriptedRigBadDeliveryTest,
     ::testing::Values(
-        BadDelivery{"OutOfOrder", [](std::vector<Frame>& f) { std::swap(f[4], f[8]); }, ErrorCode::Device,
-                    {"head front-low frame 2", "out of order (expected frame 1)"}, 4, false},
-        BadDelivery{"SkippedFrame", [](std::vector<Frame>& f) { f.erase(f.begin() + 5); }, ErrorCode::Device,
-                    {"head back-low frame 2", "expected frame 1"}, 8, false},
+        BadDelivery{"OutOfOrder", [](std::vector<Frame>& f) { std::swap(f[2], f[4]); }, ErrorCode::Device,
+                    {"head front-low frame 2", "out of order (expected frame 1)"}, 2, false},
+        BadDelivery{"SkippedFrame", [](std::vector<Frame>& f) { f.erase(f.begin() + 3); }, ErrorCode::Device,
+                    {"head back-high frame 2", "expected frame 1"}, 4, false},
         BadDelivery{"TooFewFrames", [](std::vector<Frame>& f) { f.pop_back(); }, ErrorCode::Device,
-                    {"head right-high", "delivered 17 of 18 frames"}, 71, false},
+                    {"head back-high", "delivered 17 of 18 frames"}, 35, false},
         BadDelivery{"AHeadOutsideTheGroup", [](std::vector<Frame>& f) { f[2].headId = "front-mid"; }, ErrorCode::Device,
                     {"'front-mid'", "not capturing in this group"}, 2, false},
-        BadDelivery{"AShortFrame", [](std::vector<Frame>& f) { f[6].image.pixels.resize(100); }, ErrorCode::Corrupt,
-                    {"head left-high frame 1 (black)", "corrupt frame: 100 bytes"}, 6, true},
-        BadDelivery{"AFrameOfAnotherSize", [](std::vector<Frame>& f) { f[3].image = GrayImage(8, 8); },
-                    ErrorCode::Corrupt, {"head right-high frame 0 (white)", "corrupt frame"}, 3, true}),
+        BadDelivery{"AShortFrame", [](std::vector<Frame>& f) { f[2].image.pixels.resize(100); }, ErrorCode::Corrupt,
+                    {"head front-low frame 1 (black)", "corrupt frame: 100 bytes"}, 2, true},
+        BadDelivery{"AFrameOfAnotherSize", [](std::vector<Frame>& f) { f[1].image = GrayImage(8, 8); },
+                    ErrorCode::Corrupt, {"head back-high frame 0 (white)", "corrupt frame"}, 1, true}),
     test::CaseName());
 
 TEST_F(ScriptedRigTest, AnAbortWhileIdleDoesNotStopTheNextCapture) {

@@ -1,2 +1,2 @@
-scanstation_test(NAME io_test SOURCES mesh_obj_test.cpp recording_test.cpp
+scanstation_test(NAME io_test SOURCES mesh_obj_test.cpp recording_test.cpp cloud_ply_test.cpp
   DEPS scanstation::io scanstation_test_support PNG::PNG)

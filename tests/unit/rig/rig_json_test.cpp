@@ -131,7 +131,9 @@ const BrokenJson kBrokenJson[] = {
     // What validate() finds comes back under the path given.
     {"DuplicateHeadId", [](json& j) { head(j, 1)["id"] = "front-low"; },
      "rig: heads[1] (front-low).id: duplicate head id"},
-    {"HeadInNoGroup", [](json& j) { j["schedule"].erase(3); }, "rig: capture.schedule: head 'left-mid' is in no group"},
+    // Without the last group, ["left-mid", "right-mid"]; left-mid comes first among the heads.
+    {"HeadInNoGroup", [](json& j) { j["schedule"].erase(j["schedule"].size() - 1); },
+     "rig: capture.schedule: head 'left-mid' is in no group"},
 };
 
 class BrokenRigJson : public testing::TestWithParam<BrokenJson> {};

@@ -43,7 +43,9 @@ Eigen::Vector2d horizontal(const Eigen::Vector3d& v) { return {v.x(), v.z()}; }
 struct ShippedRigCase {
   std::string file;
   std::string name;
-  int framesPerGroup;  // 2 references + 2 per Gray bit + the phase steps
+  int framesPerGroup;     // 2 references + 2 per Gray bit + the phase steps
+  double fps;             // of every camera
+  double captureSeconds;  // the whole schedule, to the millisecond
 };
 
 void PrintTo(const ShippedRigCase& c, std::ostream* os) { *os << c.file; }
@@ -109,28 +111,34 @@ TEST_P(ShippedRig, EveryHeadFiresOnceAndTheCaptureTakesUnderTwoSeconds) {
   EXPECT_EQ(scheduled, rig_.heads.size());
   for (const Head& head : rig_.heads) EXPECT_TRUE(rig_.groupOf(head.id).has_value()) << head.id;
 
-  ASSERT_EQ(rig_.schedule.size(), 4u);
+  ASSERT_EQ(rig_.schedule.size(), 6u);
   EXPECT_EQ(rig_.patterns.frameCount(), GetParam().framesPerGroup);
+  ASSERT_FALSE(rig_.heads.empty());
+  const double fps = rig_.heads.front().camera.fps;
+  EXPECT_EQ(fps, GetParam().fps);
+  for (const Head& head : rig_.heads) EXPECT_EQ(head.camera.fps, fps) << head.id;
   for (std::size_t g = 0; g < rig_.schedule.size(); ++g)
-    EXPECT_NEAR(rig_.groupDurationSeconds(g), GetParam().framesPerGroup / 60.0, 1e-12) << "group " << g;
-  // tc2-12: 4 groups x 22 frames = 88 frames at 60 fps = 1.467 s.
-  EXPECT_NEAR(rig_.captureDurationSeconds(), 4 * GetParam().framesPerGroup / 60.0, 1e-12);
+    EXPECT_NEAR(rig_.groupDurationSeconds(g), GetParam().framesPerGroup / fps, 1e-12) << "group " << g;
+  // tc2-12: 6 groups x 22 frames = 132 frames at 90 fps = 1.467 s; the test rig: 6 x 18 at 90 fps = 1.2 s.
+  EXPECT_NEAR(rig_.captureDurationSeconds(), double(rig_.schedule.size()) * GetParam().framesPerGroup / fps, 1e-12);
+  EXPECT_NEAR(rig_.captureDurationSeconds(), GetParam().captureSeconds, 0.0005);
   EXPECT_LE(rig_.captureDurationSeconds(), 2.0);
 }
 
-TEST_P(ShippedRig, HeadsThatFireTogetherAreOnOppositeTowersOrFarApartInHeight) {
+// Light reaches far through the gaps between arms, torso and legs: the only safe partners are a
+// low head and the high head of the opposite tower, and the two opposite mid heads.
+TEST_P(ShippedRig, HeadsThatFireTogetherAreALowAndTheOppositeHighHeadOrTheTwoOppositeMidHeads) {
   const std::set<std::pair<std::string, std::string>> opposite{{"back", "front"}, {"left", "right"}};
   for (const auto& group : rig_.schedule) {
-    for (std::size_t i = 0; i < group.size(); ++i) {
-      for (std::size_t j = i + 1; j < group.size(); ++j) {
-        auto [towerA, levelA] = towerAndLevel(group[i]);
-        auto [towerB, levelB] = towerAndLevel(group[j]);
-        if (towerA > towerB) std::swap(towerA, towerB);
-        if (levelA > levelB) std::swap(levelA, levelB);
-        const bool apart = opposite.contains({towerA, towerB}) || (levelA == "high" && levelB == "low");
-        EXPECT_TRUE(apart) << group[i] << " and " << group[j] << " light the same part of the body";
-      }
-    }
+    ASSERT_EQ(group.size(), 2u) << "a group of " << group.size() << " heads, from " << group.front();
+    auto [towerA, levelA] = towerAndLevel(group[0]);
+    auto [towerB, levelB] = towerAndLevel(group[1]);
+    if (towerA > towerB) std::swap(towerA, towerB);
+    if (levelA > levelB) std::swap(levelA, levelB);
+    EXPECT_TRUE(opposite.contains({towerA, towerB})) << group[0] << " and " << group[1] << " are not on opposite towers";
+    const bool lowAndHigh = levelA == "high" && levelB == "low";
+    const bool bothMid = levelA == "mid" && levelB == "mid";
+    EXPECT_TRUE(lowAndHigh || bothMid) << group[0] << " and " << group[1] << " light what the other sees";
   }
 }
 
@@ -196,8 +204,8 @@ TEST_P(ShippedRig, EveryProjectorLightsTheCameraAxisAt1100MmNearItsCentre) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Rigs, ShippedRig,
-                         testing::Values(ShippedRigCase{"tc2-12.toml", "tc2-12", 22},
-                                         ShippedRigCase{"tc2-12-test.toml", "tc2-12-test", 18}),
+                         testing::Values(ShippedRigCase{"tc2-12.toml", "tc2-12", 22, 90, 1.467},
+                                         ShippedRigCase{"tc2-12-test.toml", "tc2-12-test", 18, 90, 1.2}),
                          [](const auto& testCase) { return std::string(testCase.param.name == "tc2-12" ? "Tc2_12" : "Tc2_12Test"); });
 
 // --- Optional keys and files ----------------------------------------------------------------
@@ -237,6 +245,29 @@ TEST(RigToml, LoadOfAMissingFileSaysSo) {
   ASSERT_FALSE(rig);
   EXPECT_EQ(rig.error().code, ErrorCode::NotFound);
   EXPECT_NE(rig.error().message.find(path), std::string::npos) << rig.error().message;
+}
+
+// The cameras' rate sets the longest exposure: a whole frame period, to the microsecond below.
+TEST(RigToml, AnExposureMayLastAWholeFramePeriodButNoLonger) {
+  const auto shipped = parseRigToml(testRigText(), "tc2-12-test.toml");
+  ASSERT_TRUE(shipped) << shipped.error().message;
+  ASSERT_FALSE(shipped->heads.empty());
+  const CameraSpec& camera = shipped->heads[0].camera;
+  const int periodUs = static_cast<int>(1e6 / camera.fps);
+  const std::string from = "exposure_us = " + std::to_string(camera.exposureUs) + "\n";
+
+  const auto whole = parseRigToml(replaced(testRigText(), from, "exposure_us = " + std::to_string(periodUs) + "\n"),
+                                  "whole.toml");
+  ASSERT_TRUE(whole) << whole.error().message;
+  EXPECT_EQ(whole->heads[0].camera.exposureUs, periodUs);
+
+  const std::string longer = replaced(testRigText(), from, "exposure_us = " + std::to_string(periodUs + 1) + "\n");
+  const auto rejected = parseRigToml(longer, "broken.toml");
+  ASSERT_FALSE(rejected) << "an exposure of " << periodUs + 1 << " us was accepted at " << camera.fps << " fps";
+  EXPECT_EQ(rejected.error().code, ErrorCode::InvalidInput);
+  EXPECT_EQ(rejected.error().message, "broken.toml:" + std::to_string(lineOfLast(longer, "exposure_us")) +
+                                          ": heads[0] (front-low).camera.exposure_us: must be positive and fit in "
+                                          "one frame period (" + std::to_string(periodUs) + " us)");
 }
 
 // --- Broken definitions ---------------------------------------------------------------------
@@ -306,8 +337,8 @@ const BrokenRig kBrokenRigs[] = {
     {"PrincipalPointOutsideTheImage", "cx = 159.5", "cx = 400", kInvalid, "heads[0] (front-low).camera",
      "principal point", nullptr},
     {"ExposureLongerThanTheFramePeriod", "exposure_us = 8000", "exposure_us = 20000", kInvalid,
-     "heads[0] (front-low).camera.exposure_us", "fit in one frame period (16666 us)", "exposure_us"},
-    {"FrameRateOfZero", "fps = 60", "fps = 0", kInvalid, "heads[0] (front-low).camera.fps", "must be in (0, 1000]",
+     "heads[0] (front-low).camera.exposure_us", "must be positive and fit in one frame period", "exposure_us"},
+    {"FrameRateOfZero", "fps = 90", "fps = 0", kInvalid, "heads[0] (front-low).camera.fps", "must be in (0, 1000]",
      "fps = 0"},
     // Ids and serials.
     {"DuplicateHeadId", "id = \"back-mid\"", "id = \"front-mid\"", kInvalid, "heads[7] (front-mid).id",
@@ -318,14 +349,14 @@ const BrokenRig kBrokenRigs[] = {
      "must not contain", "id = \"front low\""},
     // The schedule.
     {"ScheduleNamesAnUnknownHead", "[\"front-mid\", \"back-mid\"]", "[\"front-mid\", \"back-mid\", \"top-centre\"]",
-     kInvalid, "capture.schedule[2]", "unknown head 'top-centre'", "top-centre"},
+     kInvalid, "capture.schedule[4]", "unknown head 'top-centre'", "top-centre"},
     {"HeadInTwoGroups", "[\"left-mid\", \"right-mid\"]", "[\"left-mid\", \"right-mid\", \"front-mid\"]", kInvalid,
-     "capture.schedule[3]", "head 'front-mid' is scheduled twice", "[\"left-mid\""},
+     "capture.schedule[5]", "head 'front-mid' is scheduled twice", "[\"left-mid\""},
     {"HeadInNoGroup", "[\"left-mid\", \"right-mid\"]", "[\"left-mid\"]", kInvalid, "capture.schedule",
      "head 'right-mid' is in no group", "schedule = ["},
     {"EmptyGroup", "[\"left-mid\", \"right-mid\"],", "[\"left-mid\", \"right-mid\"],\n  [],", kInvalid,
-     "capture.schedule[4]", "empty group", "[],"},
-    {"GroupThatIsNoArray", "[\"left-mid\", \"right-mid\"],", "\"left-mid\",", kInvalid, "capture.schedule[3]",
+     "capture.schedule[6]", "empty group", "[],"},
+    {"GroupThatIsNoArray", "[\"left-mid\", \"right-mid\"],", "\"left-mid\",", kInvalid, "capture.schedule[5]",
      "must be an array of head ids", "\"left-mid\","},
     // The pattern set against the projectors.
     {"GrayBitsTooManyForTheProjector", "gray_bits = 6", "gray_bits = 9", kInvalid, "patterns.gray_bits",

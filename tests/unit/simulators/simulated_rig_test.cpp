@@ -266,7 +266,9 @@ TEST_F(SimulatedRigTest, AMissingFrameTimesOutAfterTheConfiguredTimeout) {
 }
 
 TEST_F(SimulatedRigTest, ACorruptFrameFailsTheCaptureNamingHeadAndFrame) {
-  const std::string head = testRig().schedule[0][2];
+  // Not the group's first head: its corrupt frame comes after the first head's frame 4.
+  ASSERT_GE(testRig().schedule[0].size(), 2u);
+  const std::string head = testRig().schedule[0].back();
   auto rig = openRig("?corrupt=" + head + ":4");
   ASSERT_TRUE(rig);
   EXPECT_TRUE(failsWith(capture(*rig, 0), ErrorCode::Corrupt, {"head " + head, "frame 4", "corrupt"}));

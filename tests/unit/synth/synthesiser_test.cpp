@@ -124,7 +124,7 @@ TEST_F(Synthesiser, DarkUnderwearAndHairLoseReturns) {
   auto without = render(SynthOptions{});
   ASSERT_TRUE(withBand && without);
   for (const char* head : {"front-low", "front-mid", "back-mid"})
-    EXPECT_LT(brightPixels(*withBand, head), brightPixels(*without, head) * 0.95) << head;
+    EXPECT_LT(double(brightPixels(*withBand, head)), double(brightPixels(*without, head)) * 0.95) << head;
 }
 
 TEST_F(Synthesiser, RejectsUnknownDroppedHeadAndABodyOutsideTheVolume) {

@@ -13,6 +13,7 @@
 // recording exactly whatever the number of threads.
 
 #include <cstdint>
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
@@ -54,8 +55,12 @@ class ScanSynthesiser {
  public:
   ScanSynthesiser(const SynthScene& scene, SynthOptions options) : scene_(scene), options_(std::move(options)) {}
 
-  // Renders every frame of every head (except dropped ones) into `writer`, which must have
-  // been created for `rig`.
+  // Receives each rendered frame; called from several threads at once.
+  using FrameSink = std::function<Status(const RecordingWriter::FrameInfo& info, GrayImage&& image)>;
+
+  // Renders every frame of every head (except dropped ones) into `sink`.
+  Result<SynthReport> render(const RigDefinition& rig, const FrameSink& sink) const;
+  // ... into `writer`, which must have been created for `rig`.
   Result<SynthReport> render(const RigDefinition& rig, RecordingWriter& writer) const;
 
  private:
