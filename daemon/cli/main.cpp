@@ -48,6 +48,6 @@ int main(int argc, char** argv) {
   spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::err);
   if (*synthCommand) return runSynth(synth);
   if (*captureCommand) return runCapture(capture);
-
+  if (*processCommand) return runProcess(process);
   return runInspect(inspect);
 }

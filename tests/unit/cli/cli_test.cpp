@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "scanstation/common/files.hpp"
+#include "scanstation/io/cloud_ply.hpp"
 #include "scanstation/io/recording.hpp"
 
 namespace scanstation {
@@ -126,6 +128,38 @@ TEST_F(Cli, InspectRejectsACorruptedFrame) {
   expectOneLineFailure(run("inspect " + copy.string()), "inspect", "05-gray1-inv.png: checksum mismatch");
 }
 
+TEST_F(Cli, ProcessTurnsARecordingIntoACloudAndAReport) {
+  const fs::path out = root_ / "processed";
+  const CommandResult r = run("process " + synthesised_.string() + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("head left-high: missing"), std::string::npos) << r.output;
+  const auto cloud = readCloudPly(out / "cloud.ply");
+  ASSERT_TRUE(cloud) << cloud.error().message;
+  EXPECT_GT(cloud->points.size(), 20000u);
+  EXPECT_EQ(cloud->heads.size(), 12u);
+  for (const auto& p : cloud->points) {
+    ASSERT_GT(p.position.y(), 5.f) << "the platform is removed";
+    ASSERT_NEAR(p.normal.norm(), 1.f, 1e-4f);
+  }
+  const auto report = readFile(out / "report.json");
+  ASSERT_TRUE(report);
+  EXPECT_NE(report->find("\"format\": \"scanstation-scan-report\""), std::string::npos);
+  EXPECT_NE(report->find("\"heads_missing\": [\n  \"left-high\""), std::string::npos) << *report;
+}
+
+TEST_F(Cli, ProcessFailsClearlyOnAnEmptyBoothAndLeavesNothing) {
+  // A booth with nothing in it: a speck on the platform is all the "body" there is.
+  const fs::path speck = root_ / "speck.obj";
+  ASSERT_TRUE(writeFileAtomically(speck, std::string_view("v 0 1 0\nv 1 1 0\nv 0 1 1\nf 1 2 3\n")));
+  const fs::path empty = root_ / "empty-booth";
+  const CommandResult synth = run("synth --body " + speck.string() + " --rig " + (kSource / "config/rigs/tc2-12-test.toml").string() +
+                                  " --out " + empty.string());
+  ASSERT_EQ(synth.exitCode, 0) << synth.output;
+  const fs::path out = root_ / "empty-processed";
+  expectOneLineFailure(run("process " + empty.string() + " --out " + out.string()), "process", "no body in the booth");
+  EXPECT_FALSE(fs::exists(out));
+}
+
 struct BadInput {
   const char* name;
   std::string arguments;
@@ -148,6 +182,9 @@ TEST_F(Cli, EachBadInputGetsAOneLineReason) {
       {"bad fault", "capture --rig 'sim:" + synthesised_.string() + "?explode=1' --out " + out, "capture", "explode"},
       {"missing recording", "capture --rig sim:/nonexistent --out " + out, "capture", "/nonexistent"},
       {"not a recording", "inspect " + root_.string(), "inspect", "manifest.json"},
+      {"process of no recording", "process /nonexistent --out " + out, "process", "/nonexistent"},
+      {"process into an existing folder", "process " + synthesised_.string() + " --out " + synthesised_.string(), "process",
+       "already exists"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
