@@ -9,9 +9,10 @@
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/point_types.h>
-#include <sys/resource.h>
 
 #include <filesystem>
+
+#include "peak_memory.hpp"
 
 #include "scan_fixtures.hpp"
 #include "scanstation/io/mesh_obj.hpp"
@@ -21,12 +22,6 @@ namespace scanstation {
 namespace {
 
 const std::filesystem::path kSource = SCANSTATION_SOURCE_DIR;
-
-double peakRssMb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return double(usage.ru_maxrss) / 1024.0;
-}
 
 // One scan of a shipped body on the default rig at the synthesiser's default noise, shared by
 // both benchmarks so that they see the very same frames.
@@ -58,7 +53,7 @@ void setAccuracyCounters(benchmark::State& state, const PointCloud& cloud) {
   state.counters["rms_mm"] = accuracy.rmsMm;
   state.counters["median_mm"] = accuracy.medianMm;
   state.counters["beyond_5mm_pct"] = 100 * accuracy.fractionBeyond5Mm;
-  state.counters["peak_rss_mb"] = peakRssMb();
+  state.counters["peak_rss_mb"] = bench::peakRssMb();
 }
 
 void ours(benchmark::State& state) {

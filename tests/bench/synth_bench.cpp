@@ -4,9 +4,10 @@
 // peak memory < 2 GB (reported as the peak_rss_mb counter).
 
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
 
 #include <filesystem>
+
+#include "peak_memory.hpp"
 
 #include "scanstation/io/mesh_obj.hpp"
 #include "scanstation/rig/rig_toml.hpp"
@@ -16,12 +17,6 @@ namespace scanstation {
 namespace {
 
 const std::filesystem::path kSource = SCANSTATION_SOURCE_DIR;
-
-double peakRssMb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return double(usage.ru_maxrss) / 1024.0;
-}
 
 void synthesise(benchmark::State& state, const char* rigFile) {
   const auto rig = loadRigToml(kSource / "config/rigs" / rigFile).value();
@@ -39,7 +34,7 @@ void synthesise(benchmark::State& state, const char* rigFile) {
   }
   std::filesystem::remove_all(out);
   state.counters["frames"] = double(frames);
-  state.counters["peak_rss_mb"] = peakRssMb();
+  state.counters["peak_rss_mb"] = bench::peakRssMb();
 }
 
 BENCHMARK_CAPTURE(synthesise, test_rig, "tc2-12-test.toml")->Unit(benchmark::kSecond)->Iterations(3);

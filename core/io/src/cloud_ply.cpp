@@ -15,9 +15,15 @@
 #include <vector>
 
 #include "scanstation/common/files.hpp"
+#include "text_tokens.hpp"
 
 namespace scanstation {
 namespace {
+
+using text::isBlank;
+using text::nextToken;
+using text::parseNumber;
+using text::quoteForMessage;
 
 // Records are copied to and from memory as they are; a big-endian host would have to swap them.
 static_assert(std::endian::native == std::endian::little, "cloud PLY records are read and written with memcpy");
@@ -28,55 +34,10 @@ constexpr std::size_t kMaxHeads = 256;  // a head index is a uchar
 
 // ---- text -----------------------------------------------------------------------------------
 
-bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
-
-// Removes and returns the next blank-separated token of `rest`; empty when none is left.
-std::string_view nextToken(std::string_view& rest) {
-  std::size_t begin = 0;
-  while (begin < rest.size() && isBlank(rest[begin])) ++begin;
-  std::size_t end = begin;
-  while (end < rest.size() && !isBlank(rest[end])) ++end;
-  const std::string_view token = rest.substr(begin, end - begin);
-  rest.remove_prefix(end);
-  return token;
-}
-
 std::string_view trimmed(std::string_view text) {
   while (!text.empty() && isBlank(text.front())) text.remove_prefix(1);
   while (!text.empty() && isBlank(text.back())) text.remove_suffix(1);
   return text;
-}
-
-// Text as it may be quoted in a message: bytes that are not printable ASCII as \xNN, and cut
-// short, so that binary junk gives a readable message.
-std::string quote(std::string_view text) {
-  constexpr std::size_t kMaxShown = 32;
-  constexpr std::string_view kHex = "0123456789abcdef";
-  std::string out = "'";
-  for (const char c : text.substr(0, kMaxShown)) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte >= 0x20 && byte < 0x7f) {
-      out += c;
-    } else {
-      out += "\\x";
-      out += kHex[byte >> 4];
-      out += kHex[byte & 0xf];
-    }
-  }
-  out += text.size() > kMaxShown ? "'..." : "'";
-  return out;
-}
-
-// A whole token as a number (an optional leading '+' allowed); std::errc says why not.
-template <typename T>
-std::expected<T, std::errc> parseNumber(std::string_view token) {
-  if (token.size() > 1 && token.front() == '+' && token[1] != '-') token.remove_prefix(1);
-  T value{};
-  const char* end = token.data() + token.size();
-  const auto [ptr, ec] = std::from_chars(token.data(), end, value);
-  if (ec != std::errc{}) return std::unexpected(ec);
-  if (ptr != end) return std::unexpected(std::errc::invalid_argument);
-  return value;
 }
 
 std::string shown(double value) {
@@ -294,7 +255,7 @@ Result<HeaderExtent> locateHeader(std::string_view bytes, std::string_view sourc
   if (!magic) return fail(fileError(source, ErrorCode::InvalidInput, "not a PLY file: it is empty"));
   if (trimmed(*magic) != "ply")
     return fail(
-        fileError(source, ErrorCode::InvalidInput, "not a PLY file: it starts with " + quote(*magic) + ", not 'ply'"));
+        fileError(source, ErrorCode::InvalidInput, "not a PLY file: it starts with " + quoteForMessage(*magic) + ", not 'ply'"));
   while (const auto line = lines.next()) {
     if (trimmed(*line) == "end_header")
       return HeaderExtent{bytes.substr(0, lines.lineStart()), lines.number(), lines.offset()};
@@ -309,12 +270,12 @@ Result<VertexLayout> vertexLayout(const Element& vertex, std::string_view source
     const Property& p = vertex.properties[i];
     if (p.listCount)
       return fail(errorAtLine(source, p.line, ErrorCode::InvalidInput,
-                              "vertex property " + quote(p.name) + " is a list; vertices take only scalar properties"));
+                              "vertex property " + quoteForMessage(p.name) + " is a list; vertices take only scalar properties"));
     const auto field = std::ranges::find(kFieldNames, p.name);
     if (field != kFieldNames.end()) {
       auto& slot = layout.fields[static_cast<std::size_t>(field - kFieldNames.begin())];
       if (slot)
-        return fail(errorAtLine(source, p.line, ErrorCode::InvalidInput, "second vertex property " + quote(p.name)));
+        return fail(errorAtLine(source, p.line, ErrorCode::InvalidInput, "second vertex property " + quoteForMessage(p.name)));
       slot = FieldSource{i, layout.recordSize, p.type};
     }
     layout.recordSize += sizeOf(p.type);
@@ -322,7 +283,7 @@ Result<VertexLayout> vertexLayout(const Element& vertex, std::string_view source
   for (const std::size_t axis : {kX, kY, kZ}) {
     if (!layout.fields[axis])
       return fail(errorAtLine(source, vertex.line, ErrorCode::InvalidInput,
-                              "the vertex element has no property " + quote(kFieldNames[axis])));
+                              "the vertex element has no property " + quoteForMessage(kFieldNames[axis])));
   }
   return layout;
 }
@@ -341,7 +302,7 @@ class HeaderParser {
     if (keyword == "element") return parseElement(rest);
     if (keyword == "property") return parseProperty(rest);
     if (keyword == "obj_info" || keyword.empty()) return {};
-    return fail(lineError(ErrorCode::InvalidInput, "unknown header line " + quote(trimmed(line))));
+    return fail(lineError(ErrorCode::InvalidInput, "unknown header line " + quoteForMessage(trimmed(line))));
   }
 
   Result<Header> finish() && {
@@ -372,9 +333,9 @@ class HeaderParser {
       return fail(lineError(ErrorCode::Unsupported,
                             "format binary_big_endian is not supported (only ascii and binary_little_endian)"));
     if (name != "ascii" && name != "binary_little_endian")
-      return fail(lineError(ErrorCode::InvalidInput, "unknown format " + quote(name)));
+      return fail(lineError(ErrorCode::InvalidInput, "unknown format " + quoteForMessage(name)));
     if (version != "1.0")
-      return fail(lineError(ErrorCode::Unsupported, "PLY version " + quote(version) + " is not supported (only 1.0)"));
+      return fail(lineError(ErrorCode::Unsupported, "PLY version " + quoteForMessage(version) + " is not supported (only 1.0)"));
     header_.format = name == "ascii" ? Format::Ascii : Format::BinaryLittleEndian;
     formatSeen_ = true;
     return {};
@@ -429,7 +390,7 @@ class HeaderParser {
       return fail(lineError(ErrorCode::InvalidInput, "malformed element line, expected 'element NAME COUNT'"));
     const auto count = parseNumber<std::uint64_t>(countToken);
     if (!count)
-      return fail(lineError(ErrorCode::InvalidInput, "element " + quote(name) + " count " + quote(countToken) +
+      return fail(lineError(ErrorCode::InvalidInput, "element " + quoteForMessage(name) + " count " + quoteForMessage(countToken) +
                                                          " is not a count (a non-negative 64-bit integer)"));
     if (name == "vertex" && std::ranges::find(header_.elements, "vertex", &Element::name) != header_.elements.end())
       return fail(lineError(ErrorCode::InvalidInput, "second vertex element"));
@@ -467,7 +428,7 @@ class HeaderParser {
   Result<Scalar> typeNamed(std::string_view token) const {
     if (const auto type = scalarNamed(token)) return *type;
     if (token.empty()) return fail(lineError(ErrorCode::InvalidInput, "property line without a type"));
-    return fail(lineError(ErrorCode::InvalidInput, "unknown property type " + quote(token)));
+    return fail(lineError(ErrorCode::InvalidInput, "unknown property type " + quoteForMessage(token)));
   }
 
   // Every record takes at least one byte, so a count beyond the size of the data is a lie that
@@ -475,7 +436,7 @@ class HeaderParser {
   Status checkCount(const Element& element) const {
     if (element.properties.empty() || element.count <= dataBytes_) return {};
     return fail(errorAtLine(source_, element.line, ErrorCode::Corrupt,
-                            "element " + quote(element.name) + " declares " + std::to_string(element.count) +
+                            "element " + quoteForMessage(element.name) + " declares " + std::to_string(element.count) +
                                 " records, more than the " + std::to_string(dataBytes_) +
                                 " bytes after the header can hold"));
   }
@@ -626,7 +587,7 @@ class BinaryData {
         if (count < 0)
           return fail(fileError(
               source_, ErrorCode::Corrupt,
-              recordName(element, index) + ": list " + quote(p.name) + " has a negative count " + shown(count)));
+              recordName(element, index) + ": list " + quoteForMessage(p.name) + " has a negative count " + shown(count)));
         bytes *= static_cast<std::uint64_t>(count);  // at most 2^32 items of 8 bytes
       }
       if (!advance(bytes)) return fail(truncated(source_, element, index));
@@ -671,7 +632,7 @@ class AsciiData {
     const auto row = nextRow();
     if (!row) return {};
     return fail(errorAtLine(source_, lines_.number(), ErrorCode::Corrupt,
-                            "data after the last element: " + quote(trimmed(*row))));
+                            "data after the last element: " + quoteForMessage(trimmed(*row))));
   }
 
  private:
@@ -707,26 +668,26 @@ class AsciiData {
       if (!(*value >= 0 && *value == std::floor(*value) && *value <= static_cast<double>(row->size())))
         return fail(rowError(
             element, index,
-            "list " + quote(p.name) + " count " + shown(*value) + " is not a count of the values that follow"));
+            "list " + quoteForMessage(p.name) + " count " + shown(*value) + " is not a count of the values that follow"));
       for (auto item = static_cast<std::uint64_t>(*value); item > 0; --item) {
         if (auto itemValue = nextValue(*row, element, index, p); !itemValue) return fail(itemValue.error());
       }
     }
     if (const auto extra = nextToken(*row); !extra.empty())
       return fail(rowError(element, index,
-                           "more values than the header declares: " + quote(extra) + " after property " +
-                               quote(element.properties.back().name)));
+                           "more values than the header declares: " + quoteForMessage(extra) + " after property " +
+                               quoteForMessage(element.properties.back().name)));
     return {};
   }
 
   Result<double> nextValue(std::string_view& row, const Element& element, std::uint64_t index,
                            const Property& property) const {
     const std::string_view token = nextToken(row);
-    if (token.empty()) return fail(rowError(element, index, "the row ends before property " + quote(property.name)));
+    if (token.empty()) return fail(rowError(element, index, "the row ends before property " + quoteForMessage(property.name)));
     const auto value = parseNumber<double>(token);
     if (value) return *value;
     const char* why = value.error() == std::errc::result_out_of_range ? " is out of range" : " is not a number";
-    return fail(rowError(element, index, quote(token) + why + " (property " + quote(property.name) + ")"));
+    return fail(rowError(element, index, quoteForMessage(token) + why + " (property " + quoteForMessage(property.name) + ")"));
   }
 
   Lines lines_;
@@ -773,7 +734,7 @@ Status checkWritable(const PointCloud& cloud) {
                   " a uchar head index can tell apart");
   for (std::size_t i = 0; i < cloud.heads.size(); ++i) {
     if (!isPlainId(cloud.heads[i]))
-      return refuse("head " + std::to_string(i) + " id " + quote(cloud.heads[i]) +
+      return refuse("head " + std::to_string(i) + " id " + quoteForMessage(cloud.heads[i]) +
                     " is empty or holds white space or control characters");
   }
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {

@@ -13,56 +13,17 @@
 #include <vector>
 
 #include "scanstation/common/files.hpp"
+#include "text_tokens.hpp"
 
 namespace scanstation {
 namespace {
 
+using text::isBlank;
+using text::nextToken;
+using text::parseNumber;
+using text::quoteForMessage;
+
 // ---- tokens and numbers -------------------------------------------------------------------
-
-bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
-
-// Removes and returns the next blank-separated token of `rest`; empty when none is left.
-std::string_view nextToken(std::string_view& rest) {
-  std::size_t begin = 0;
-  while (begin < rest.size() && isBlank(rest[begin])) ++begin;
-  std::size_t end = begin;
-  while (end < rest.size() && !isBlank(rest[end])) ++end;
-  const std::string_view token = rest.substr(begin, end - begin);
-  rest.remove_prefix(end);
-  return token;
-}
-
-// A token as it may be quoted in a message: bytes that are not printable ASCII as \xNN, and
-// cut short, so that binary junk or an endless line gives a readable message.
-std::string quoted(std::string_view token) {
-  constexpr std::size_t kMaxShown = 32;
-  constexpr std::string_view kHex = "0123456789abcdef";
-  std::string out = "'";
-  for (const char c : token.substr(0, kMaxShown)) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte >= 0x20 && byte < 0x7f) {
-      out += c;
-    } else {
-      out += "\\x";
-      out += kHex[byte >> 4];
-      out += kHex[byte & 0xf];
-    }
-  }
-  out += token.size() > kMaxShown ? "'..." : "'";
-  return out;
-}
-
-// A whole token as a number (an optional leading '+' allowed); std::errc says why not.
-template <typename T>
-std::expected<T, std::errc> parseNumber(std::string_view token) {
-  if (token.size() > 1 && token.front() == '+' && token[1] != '-') token.remove_prefix(1);
-  T value{};
-  const char* end = token.data() + token.size();
-  const auto [ptr, ec] = std::from_chars(token.data(), end, value);
-  if (ec != std::errc{}) return std::unexpected(ec);
-  if (ptr != end) return std::unexpected(std::errc::invalid_argument);
-  return value;
-}
 
 // The vertex index of one face corner, "i", "i/j", "i/j/k" or "i//k"; the texture and normal
 // indices must be integers but are not used. std::errc::invalid_argument when the corner is
@@ -105,7 +66,7 @@ class ObjParser {
     if (keyword == "v") return parseVertex(line);
     if (keyword == "f") return parseFace(line);
     if (isIgnoredStatement(keyword)) return {};
-    return fail(lineError("unknown statement " + quoted(keyword)));
+    return fail(lineError("unknown statement " + quoteForMessage(keyword)));
   }
 
   Result<TriangleMesh> finish() && {
@@ -127,7 +88,7 @@ class ObjParser {
     for (std::string_view token = nextToken(rest); !token.empty(); token = nextToken(rest)) {
       const auto value = parseNumber<float>(token);
       const auto bad = [&](std::string_view why) {
-        return fail(lineError("vertex value " + std::to_string(count + 1) + " " + quoted(token) + " " + std::string(why)));
+        return fail(lineError("vertex value " + std::to_string(count + 1) + " " + quoteForMessage(token) + " " + std::string(why)));
       };
       if (!value && value.error() == std::errc::result_out_of_range) return bad("is out of range for a float");
       if (!value) return bad("is not a number");
@@ -164,9 +125,9 @@ class ObjParser {
   // negative ones back from the last vertex defined so far.
   Result<std::uint32_t> resolveCorner(std::string_view corner) const {
     const auto index = cornerVertexIndex(corner);
-    if (!index && index.error() == std::errc::result_out_of_range) return fail(indexOutOfRange(quoted(corner)));
+    if (!index && index.error() == std::errc::result_out_of_range) return fail(indexOutOfRange(quoteForMessage(corner)));
     if (!index)
-      return fail(lineError("face vertex " + quoted(corner) + " is not of the form i, i/j, i/j/k or i//k"));
+      return fail(lineError("face vertex " + quoteForMessage(corner) + " is not of the form i, i/j, i/j/k or i//k"));
     if (*index == 0) return fail(lineError("vertex index 0 is invalid (OBJ indices start at 1)"));
     const auto count = static_cast<std::int64_t>(mesh_.vertices.size());
     const std::int64_t resolved = *index > 0 ? *index - 1 : count + *index;
