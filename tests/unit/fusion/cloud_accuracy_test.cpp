@@ -124,6 +124,10 @@ TEST_F(CloudAccuracy, ADroppedHeadDegradesTheScanAndIsNamed) {
   EXPECT_EQ(it->status, "missing");
   EXPECT_NE(scanReportToJson(s.scan.report).find("\"heads_missing\": [\n  \"front-mid\""), std::string::npos)
       << scanReportToJson(s.scan.report);
+  // The report can tell, from the cloud alone, that less of the body was seen.
+  const auto full = scan(body("mh_female_average").mesh, SynthOptions{}.readNoise);
+  EXPECT_LT(s.scan.report.surfaceSeen, full.scan.report.surfaceSeen - 0.02)
+      << s.scan.report.surfaceSeen << " vs " << full.scan.report.surfaceSeen;
 }
 
 TEST_F(CloudAccuracy, AnEmptyBoothIsAClearFailure) {

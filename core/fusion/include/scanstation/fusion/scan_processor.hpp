@@ -46,8 +46,10 @@ struct ScanReport {
   std::vector<HeadScanReport> heads;
   FloorFit floor;
   std::size_t fusedPoints = 0;
-  // Mean over 25 mm slices of the cloud of the fraction of 5-degree sectors around the slice's
-  // centre that hold a point: 1 where the body was seen all the way round.
+  // How much of the body's surface was seen, as the scan itself can tell: in 25 mm slices,
+  // each part of the body (torso, arm, leg: points joined on a 10 mm grid) is looked at from
+  // its centre, and the share of 10-degree sectors holding points is averaged, weighted by
+  // points, then over the slices. 1 when every part was seen all the way round.
   double surfaceSeen = 0;
   StageTimes times;
 };
