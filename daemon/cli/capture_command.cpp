@@ -2,6 +2,7 @@
 
 #include "commands.hpp"
 #include "rig_address.hpp"
+#include "scanstation/common/parallel.hpp"
 #include "scanstation/io/recording.hpp"
 
 namespace scanstation::cli {
@@ -25,10 +26,19 @@ int runCapture(const CaptureArguments& args) {
   std::size_t frames = 0;
   std::vector<std::string> missing;
   for (std::size_t group = 0; group < definition.schedule.size(); ++group) {
-    auto report = (*rig)->capture(group, [&](Frame&& frame) {
-      return writer->addFrame({frame.headId, frame.index, frame.exposureUs, frame.timestamp.count()}, frame.image);
+    // Frames are kept in memory while the group fires and written (PNG-encoded, on every
+    // core) once it is done, so that writing never holds up the rig's pace.
+    std::vector<Frame> captured;
+    auto report = (*rig)->capture(group, [&](Frame&& frame) -> Status {
+      captured.push_back(std::move(frame));
+      return {};
     });
     if (!report) return reportError("capture", "group " + std::to_string(group) + ": " + report.error().message);
+    auto written = parallelFor(captured.size(), 0, [&](std::size_t i) {
+      const Frame& frame = captured[i];
+      return writer->addFrame({frame.headId, frame.index, frame.exposureUs, frame.timestamp.count()}, frame.image);
+    });
+    if (!written) return reportError("capture", written.error().message);
     frames += report->frames;
     missing.insert(missing.end(), report->headsMissing.begin(), report->headsMissing.end());
   }

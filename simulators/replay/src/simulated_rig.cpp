@@ -1,6 +1,9 @@
 #include "scanstation/simulators/simulated_rig.hpp"
 
 #include <algorithm>
+#include <optional>
+
+#include "scanstation/common/parallel.hpp"
 
 namespace scanstation {
 namespace {
@@ -93,10 +96,20 @@ Status SimulatedRig::doCapture(std::size_t, const std::vector<std::string>& head
   });
   if (pending.empty()) return {};
 
+  // Read and check the group's frames up front, on all cores: a paced replay then keeps the
+  // rig's real frame rate, which decoding PNG one frame at a time cannot. A frame that fails
+  // to load fails the capture when it is due, as a real head would.
+  std::vector<std::optional<Result<GrayImage>>> loaded(pending.size());
+  (void)parallelFor(pending.size(), 0, [&](std::size_t k) -> Status {
+    loaded[k] = recording_.loadFrame(*pending[k].head, pending[k].index);
+    return {};
+  });
+
   const Microseconds clockStart = clock().now();
   const Microseconds sceneStart = pending.front().timestamp;
   const auto frameTimeout = configuration().frameTimeout;
-  for (const Pending& p : pending) {
+  for (std::size_t k = 0; k < pending.size(); ++k) {
+    const Pending& p = pending[k];
     const std::string& id = p.head->headId;
     const FrameRecord& record = p.head->frames[p.index];
     const std::string where = "head " + id + " (serial " + p.head->serial + ")";
@@ -123,7 +136,7 @@ Status SimulatedRig::doCapture(std::size_t, const std::vector<std::string>& head
       emit({RigEventKind::HeadTimeout, clock().now(), id, message});
       return fail(ErrorCode::Timeout, message);
     }
-    auto image = recording_.loadFrame(*p.head, p.index);
+    auto& image = *loaded[k];
     if (!image) return fail(image.error());
     if (findFault(options_.corruptions, id, p.index) != nullptr) image->pixels.resize(image->pixels.size() / 2);
     Frame frame{id, p.index, record.pattern, record.exposureUs, p.timestamp, std::move(*image)};
