@@ -7,6 +7,8 @@
 namespace scanstation {
 namespace {
 
+constexpr std::size_t kMaxHeads = 255;
+
 Error invalid(const std::string& where, const std::string& what) {
   return Error{ErrorCode::InvalidInput, where + ": " + what};
 }
@@ -121,6 +123,9 @@ Status validate(const RigDefinition& rig) {
   if (p.phaseSteps < 3 || p.phaseSteps > 16) return fail(invalid("patterns.phase_steps", "must be in 3..16"));
   if (!(p.phasePeriodPx >= 3)) return fail(invalid("patterns.phase_period_px", "must be at least 3"));
   if (rig.heads.empty()) return fail(invalid("heads", "the rig has no heads"));
+  // A cloud point names the head that saw it in one byte.
+  if (rig.heads.size() > kMaxHeads)
+    return fail(invalid("heads", std::to_string(rig.heads.size()) + " heads; a rig has at most " + std::to_string(kMaxHeads)));
 
   std::set<std::string> ids, serials;
   for (std::size_t i = 0; i < rig.heads.size(); ++i) {
