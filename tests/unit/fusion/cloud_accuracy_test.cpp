@@ -130,6 +130,22 @@ TEST_F(CloudAccuracy, ADroppedHeadDegradesTheScanAndIsNamed) {
       << s.scan.report.surfaceSeen << " vs " << full.scan.report.surfaceSeen;
 }
 
+TEST_F(CloudAccuracy, AHeadThatSawNothingIsReportedBlindAndTheScanGoesOn) {
+  const TriangleMesh mesh = body("mh_male_average").mesh;
+  auto scene = SynthScene::create(mesh, 700).value();
+  auto captures = test::synthesiseCaptures(*rig_, scene, SynthOptions{}).value();
+  // front-mid's frames all dark: a lens cap, a dead projector.
+  auto& blind = *std::ranges::find(captures, "front-mid", &HeadCapture::headId);
+  for (auto& frame : blind.frames) std::ranges::fill(frame.pixels, std::uint8_t(3));
+  auto scan = processor_->process(captures);
+  ASSERT_TRUE(scan) << scan.error().message;
+  const auto& heads = scan->report.heads;
+  EXPECT_EQ(std::ranges::find(heads, "front-mid", &HeadScanReport::headId)->status, "blind");
+  EXPECT_EQ(std::ranges::find(heads, "back-mid", &HeadScanReport::headId)->status, "ok");
+  EXPECT_GT(scan->cloud.points.size(), 50000u);
+  EXPECT_NE(scanReportToJson(scan->report).find("\"heads_degraded\": [\n  \"front-mid\""), std::string::npos);
+}
+
 TEST_F(CloudAccuracy, AnEmptyBoothIsAClearFailure) {
   // Nothing but a speck on the platform: the heads see only the floor.
   TriangleMesh speck;
