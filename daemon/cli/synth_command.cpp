@@ -16,11 +16,6 @@ constexpr float kPlatformMarginMm = 100;
 
 }  // namespace
 
-int reportError(std::string_view command, std::string_view message) {
-  std::fprintf(stderr, "scanstation %.*s: %.*s\n", int(command.size()), command.data(), int(message.size()), message.data());
-  return 1;
-}
-
 int runSynth(const SynthArguments& args) {
   const auto start = std::chrono::steady_clock::now();
   auto rig = loadRigToml(args.rig);

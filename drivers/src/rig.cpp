@@ -29,7 +29,7 @@ std::string_view toString(Rig::State state) {
 }
 
 Rig::Rig(RigDefinition definition, std::shared_ptr<Clock> clock)
-    : definition_(std::move(definition)), clock_(std::move(clock)) {}
+    : definition_(std::move(definition)), patterns_(definition_.patterns.frames()), clock_(std::move(clock)) {}
 
 Rig::~Rig() = default;
 
@@ -107,9 +107,8 @@ Status Rig::checkFrame(const Frame& frame, std::map<std::string, std::size_t>& n
   if (it == nextIndex.end())
     return fail(ErrorCode::Device, "head '" + frame.headId + "' delivered a frame but is not capturing in this group");
   const Head& head = *definition_.findHead(frame.headId);
-  const auto patterns = definition_.patterns.frames();
   const std::string where = "head " + head.id + " frame " + std::to_string(frame.index);
-  if (frame.index != it->second || frame.index >= patterns.size() || frame.pattern != patterns[frame.index])
+  if (frame.index != it->second || frame.index >= patterns_.size() || frame.pattern != patterns_[frame.index])
     return fail(ErrorCode::Device, where + ": out of order (expected frame " + std::to_string(it->second) + ")");
   const auto expected = std::size_t(head.camera.model.width) * head.camera.model.height;
   if (frame.image.width != head.camera.model.width || frame.image.height != head.camera.model.height ||
@@ -153,7 +152,7 @@ Result<CaptureReport> Rig::capture(std::size_t group, const FrameSink& sink) {
   };
   Status status = report.headsCaptured.empty() ? Status{} : doCapture(group, report.headsCaptured, checked);
   if (status) {
-    const auto frameCount = std::size_t(definition_.patterns.frameCount());
+    const std::size_t frameCount = patterns_.size();
     for (const auto& [id, delivered] : nextIndex) {
       if (delivered != frameCount) {
         status = fail(ErrorCode::Device, "head " + id + " delivered " + std::to_string(delivered) + " of " +

@@ -30,6 +30,7 @@ struct Fixture {
   TriangleMesh body;
   std::vector<HeadCapture> captures;
   std::unique_ptr<ScanProcessor> processor;
+  std::vector<HeadTriangulator> triangulators;  // for the baseline, built once as ours are
   std::unique_ptr<MeshDistanceQuery> truth;
 
   static Fixture& get() {
@@ -40,6 +41,7 @@ struct Fixture {
       auto scene = SynthScene::create(f.body, 700).value();
       f.captures = test::synthesiseCaptures(f.rig, scene, SynthOptions{}).value();
       f.processor = std::make_unique<ScanProcessor>(f.rig);
+      for (const auto& capture : f.captures) f.triangulators.emplace_back(*f.rig.findHead(capture.headId));
       f.truth = std::make_unique<MeshDistanceQuery>(MeshDistanceQuery::create(f.body).value());
       return f;
     }();
@@ -74,10 +76,10 @@ void textbookPcl(benchmark::State& state) {
   for (auto _ : state) {
     // The same decoding and triangulation as ours, the same floor and volume crop...
     pcl::PointCloud<pcl::PointXYZ>::Ptr merged(new pcl::PointCloud<pcl::PointXYZ>);
-    for (const auto& capture : f.captures) {
-      const Head& head = *f.rig.findHead(capture.headId);
-      const auto codes = decodeHead(f.rig, head, capture.frames).value();
-      const auto cloud = HeadTriangulator(head).triangulate(codes);
+    for (std::size_t h = 0; h < f.captures.size(); ++h) {
+      const Head& head = *f.rig.findHead(f.captures[h].headId);
+      const auto codes = decodeHead(f.rig, head, f.captures[h].frames).value();
+      const auto cloud = f.triangulators[h].triangulate(codes);
       for (std::size_t i = 0; i < cloud.points.size(); ++i) {
         const Eigen::Vector3f& p = cloud.points[i];
         if (!cloud.isValid(i) || p.y() < 10 || std::hypot(p.x(), p.z()) > f.rig.volume.radiusMm) continue;

@@ -134,7 +134,7 @@ Result<ProcessedScan> ScanProcessor::process(std::span<const HeadCapture> captur
     HeadScanReport& head = report.heads.emplace_back();
     head.headId = rig_.heads[h].id;
     head.cleaning = cleaning[h];
-    head.decoded = byHead[h] != nullptr ? clouds_[h].valid : 0;
+    head.decoded = byHead[h] != nullptr ? codes_[h].valid : 0;
     head.status = byHead[h] == nullptr        ? "missing"
                   : cleaning[h].kept == 0     ? "blind"
                   : double(cleaning[h].kept) < kDegradedShare * median ? "degraded"

@@ -98,33 +98,34 @@ void accumulatePart(std::span<const std::span<const Surfel>> heads, std::size_t 
   out.accumulators.clear();
   std::uint64_t lastKey = 0;
   std::int32_t* lastLink = nullptr;
-  for (const auto& surfels : heads)
-  for (const Surfel& s : surfels) {
-    const std::uint64_t key = voxelKey(s.position, inverseVoxel);
-    if (partOf(key, parts) != part) continue;
-    // Surfels come in scan-line order, so neighbours often share a voxel: skip the lookup.
-    std::int32_t* link = key == lastKey ? lastLink : &out.table.firstAccumulator(key);
-    lastKey = key;
-    lastLink = link;
-    while (*link >= 0) {
-      Accumulator& a = out.accumulators[std::size_t(*link)];
-      if (a.weightedNormal.dot(s.normal) >= mergeCosine * a.weightedNormal.norm()) break;
-      link = &a.next;
+  for (const auto& surfels : heads) {
+    for (const Surfel& s : surfels) {
+      const std::uint64_t key = voxelKey(s.position, inverseVoxel);
+      if (partOf(key, parts) != part) continue;
+      // Surfels come in scan-line order, so neighbours often share a voxel: skip the lookup.
+      std::int32_t* link = key == lastKey ? lastLink : &out.table.firstAccumulator(key);
+      lastKey = key;
+      lastLink = link;
+      while (*link >= 0) {
+        Accumulator& a = out.accumulators[std::size_t(*link)];
+        if (a.weightedNormal.dot(s.normal) >= mergeCosine * a.weightedNormal.norm()) break;
+        link = &a.next;
+      }
+      std::int32_t index = *link;
+      if (index < 0) {
+        index = std::int32_t(out.accumulators.size());
+        *link = index;  // before emplace_back: `link` may point into `accumulators`
+        out.accumulators.emplace_back().key = key;
+      }
+      Accumulator single;
+      single.weightedPosition = s.weight * s.position;
+      single.weightedNormal = s.weight * s.normal;
+      single.weight = s.weight;
+      single.weightedConfidence = s.weight * s.confidence;
+      single.bestWeight = s.weight;
+      single.bestHead = s.head;
+      out.accumulators[std::size_t(index)].absorb(single);
     }
-    std::int32_t index = *link;
-    if (index < 0) {
-      index = std::int32_t(out.accumulators.size());
-      *link = index;  // before emplace_back: `link` may point into `accumulators`
-      out.accumulators.emplace_back().key = key;
-    }
-    Accumulator single;
-    single.weightedPosition = s.weight * s.position;
-    single.weightedNormal = s.weight * s.normal;
-    single.weight = s.weight;
-    single.weightedConfidence = s.weight * s.confidence;
-    single.bestWeight = s.weight;
-    single.bestHead = s.head;
-    out.accumulators[std::size_t(index)].absorb(single);
   }
 }
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <thread>
 
 #include "scanstation/common/parallel.hpp"
 
@@ -85,7 +84,7 @@ class HeadRenderer {
     std::vector<std::vector<std::uint8_t>> rowCounts(height);
     std::atomic<std::size_t> bodyPixels{0}, litPixels{0}, platformPixels{0};
     const Eigen::Vector3f origin = head.worldFromCamera.translation.cast<float>();
-    parallelFor(std::size_t(height), threads(), [&](std::size_t y) -> Status {
+    parallelFor(std::size_t(height), options_.threads, [&](std::size_t y) -> Status {
       std::size_t body = 0, lit = 0, platform = 0;
       auto& counts = rowCounts[y];
       counts.assign(width, 0);
@@ -149,10 +148,6 @@ class HeadRenderer {
     return image;
   }
 
-  unsigned threads() const {
-    return options_.threads != 0 ? options_.threads : defaultThreadCount();
-  }
-
  private:
   const SynthScene& scene_;
   const SynthOptions& options_;
@@ -195,7 +190,7 @@ Result<SynthReport> ScanSynthesiser::render(const RigDefinition& rig, const Fram
       SynthHeadReport& headReport = report.heads.emplace_back();
       headReport.headId = head->id;
       const HeadView view = renderer.view(*head, projectors, headReport);
-      auto ok = parallelFor(patterns.size(), renderer.threads(), [&](std::size_t f) -> Status {
+      auto ok = parallelFor(patterns.size(), options_.threads, [&](std::size_t f) -> Status {
         GrayImage image = renderer.frame(*head, headIndex, view, patterns[f], f, projectors);
         const auto timestamp = std::int64_t(std::llround((groupStartSeconds + double(f) * framePeriod) * 1e6));
         return sink({head->id, f, head->camera.exposureUs, timestamp}, std::move(image));

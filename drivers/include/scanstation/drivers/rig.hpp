@@ -109,6 +109,7 @@ class Rig {
   Status checkFrame(const Frame& frame, std::map<std::string, std::size_t>& nextIndex) const;
 
   RigDefinition definition_;
+  std::vector<PatternFrame> patterns_;  // the definition's pattern set, in order
   std::shared_ptr<Clock> clock_;
   RigConfiguration configuration_;
   mutable std::mutex mutex_;
