@@ -1,0 +1,6 @@
+find_package(fmt REQUIRED)  # messages that name values; spdlog depends on it already
+scanstation_module(NAME body
+  SOURCES src/section.cpp src/zero_contours.cpp src/surface_sections.cpp src/cloud_sections.cpp src/mesh_sections.cpp
+    src/slice_stack.cpp src/segmentation.cpp
+  PUBLIC_DEPS scanstation::mesh
+  PRIVATE_DEPS fmt::fmt)

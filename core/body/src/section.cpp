@@ -1,0 +1,134 @@
+#include "scanstation/body/section.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace scanstation::body {
+
+SectionPlane SectionPlane::horizontal(float y) {
+  SectionPlane plane;
+  plane.origin = {0, y, 0};
+  return plane;
+}
+
+SectionPlane SectionPlane::through(const Eigen::Vector3f& origin, const Eigen::Vector3f& normal) {
+  SectionPlane plane;
+  plane.origin = origin;
+  plane.normal = normal.normalized();
+  // u: the world Z direction made perpendicular to the normal (X where the normal is along Z), so
+  // a plane tilted a little from horizontal keeps nearly the horizontal plane's frame.
+  Eigen::Vector3f seed = std::abs(plane.normal.z()) < 0.9f ? Eigen::Vector3f(0, 0, 1) : Eigen::Vector3f(1, 0, 0);
+  plane.u = (seed - plane.normal * plane.normal.dot(seed)).normalized();
+  plane.v = plane.normal.cross(plane.u);
+  return plane;
+}
+
+Point2 SectionPlane::project(const Eigen::Vector3f& p) const {
+  const Eigen::Vector3f d = p - origin;
+  return {u.dot(d), v.dot(d)};
+}
+
+Eigen::Vector3f SectionPlane::toWorld(const Point2& q) const { return origin + u * q.x() + v * q.y(); }
+
+bool Contour::anyBridged() const { return std::ranges::any_of(bridged, [](std::uint8_t b) { return b != 0; }); }
+
+float Contour::bridgedFraction() const {
+  if (bridged.empty()) return 0;
+  return float(std::ranges::count_if(bridged, [](std::uint8_t b) { return b != 0; })) / float(bridged.size());
+}
+
+namespace {
+float cross(const Point2& a, const Point2& b) { return a.x() * b.y() - a.y() * b.x(); }
+}  // namespace
+
+float signedArea(const std::vector<Point2>& polygon) {
+  double twice = 0;
+  for (std::size_t i = 0, n = polygon.size(); i < n; ++i) twice += cross(polygon[i], polygon[(i + 1) % n]);
+  return float(twice / 2);
+}
+
+float perimeter(const std::vector<Point2>& polygon) {
+  double length = 0;
+  for (std::size_t i = 0, n = polygon.size(); i < n; ++i) length += (polygon[(i + 1) % n] - polygon[i]).norm();
+  return float(length);
+}
+
+Point2 areaCentroid(const std::vector<Point2>& polygon) {
+  if (polygon.empty()) return {0, 0};
+  // Relative to the first point, so big coordinates lose no precision.
+  const Point2 base = polygon[0];
+  double area = 0, cx = 0, cy = 0;
+  for (std::size_t i = 0, n = polygon.size(); i < n; ++i) {
+    const Point2 a = polygon[i] - base, b = polygon[(i + 1) % n] - base;
+    const double c = cross(a, b);
+    area += c;
+    cx += (a.x() + b.x()) * c;
+    cy += (a.y() + b.y()) * c;
+  }
+  if (std::abs(area) < 1e-9) {
+    Point2 mean{0, 0};
+    for (const Point2& p : polygon) mean += p;
+    return mean / float(polygon.size());
+  }
+  return base + Point2(float(cx / (3 * area)), float(cy / (3 * area)));
+}
+
+std::vector<Point2> convexHull(std::vector<Point2> points) {
+  std::ranges::sort(points, [](const Point2& a, const Point2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  if (points.size() < 3) return points;
+  std::vector<Point2> hull(2 * points.size());
+  std::size_t k = 0;
+  for (const Point2& p : points) {  // lower hull
+    while (k >= 2 && cross(hull[k - 1] - hull[k - 2], p - hull[k - 2]) <= 0) --k;
+    hull[k++] = p;
+  }
+  for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {  // upper hull
+    while (k >= lower && cross(hull[k - 1] - hull[k - 2], points[i] - hull[k - 2]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+float tapeLength(const std::vector<Point2>& polygon) { return perimeter(convexHull(polygon)); }
+
+bool contains(const std::vector<Point2>& polygon, const Point2& q) {
+  bool inside = false;
+  for (std::size_t i = 0, n = polygon.size(), j = n - 1; i < n; j = i++) {
+    const Point2& a = polygon[i];
+    const Point2& b = polygon[j];
+    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+  }
+  return inside;
+}
+
+float distanceToPolygon(const std::vector<Point2>& polygon, const Point2& q) {
+  float best = std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0, n = polygon.size(); i < n; ++i) {
+    const Point2 a = polygon[i], ab = polygon[(i + 1) % n] - a;
+    const float t = std::clamp(ab.squaredNorm() > 0 ? (q - a).dot(ab) / ab.squaredNorm() : 0.0f, 0.0f, 1.0f);
+    best = std::min(best, (a + t * ab - q).squaredNorm());
+  }
+  return std::sqrt(best);
+}
+
+bool Box2::overlaps(const Box2& other, float margin) const {
+  return min.x() <= other.max.x() + margin && other.min.x() <= max.x() + margin && min.y() <= other.max.y() + margin &&
+         other.min.y() <= max.y() + margin;
+}
+
+Box2 bounds(const std::vector<Point2>& polygon) {
+  Box2 box;
+  if (polygon.empty()) return box;
+  box.min = box.max = polygon[0];
+  for (const Point2& p : polygon) {
+    box.min = box.min.cwiseMin(p);
+    box.max = box.max.cwiseMax(p);
+  }
+  return box;
+}
+
+}  // namespace scanstation::body
