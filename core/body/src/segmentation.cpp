@@ -73,6 +73,10 @@ class Segmenter {
     if (!merge) return fail(ErrorCode::InvalidInput, fmt::format("no crotch found between 0.375 H and 0.5 H ({:.0f} to {:.0f} mm): the legs never join; are the feet apart and is the whole body in view?", crotchLow, crotchHigh));
     const ContourRef crotchNode = legPaths[0][*merge];
     legPaths[0].resize(*merge);
+    for (auto& path : legPaths) {  // and down from the ankles to the floor
+      std::vector<ContourRef> below = followDown(path.front());
+      path.insert(path.begin(), below.rbegin(), below.rend() - 1);
+    }
     s.crotchY = stack_.slices[crotchNode.slice].y - 0.5f * stack_.spacing;
     if (s.crotchY < crotchLow || s.crotchY > crotchHigh)
       return fail(ErrorCode::InvalidInput, fmt::format("no crotch found between 0.375 H and 0.5 H ({:.0f} to {:.0f} mm): the legs join at {:.0f} mm; are the feet apart?", crotchLow, crotchHigh, s.crotchY));
@@ -187,6 +191,19 @@ class Segmenter {
       for (std::uint32_t c : above)
         if (area({at.slice + 1, c}) > area({at.slice + 1, best})) best = c;
       at = {at.slice + 1, best};
+      path.push_back(at);
+    }
+  }
+
+  std::vector<ContourRef> followDown(ContourRef at) const {
+    std::vector<ContourRef> path{at};
+    while (true) {
+      const auto below = stack_.linkedBelow(at.slice, at.contour);
+      if (below.empty()) return path;
+      std::uint32_t best = below[0];
+      for (std::uint32_t c : below)
+        if (area({at.slice - 1, c}) > area({at.slice - 1, best})) best = c;
+      at = {at.slice - 1, best};
       path.push_back(at);
     }
   }

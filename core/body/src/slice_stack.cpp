@@ -34,6 +34,65 @@ bool contoursOverlap(const Contour& a, const Contour& b) {
   return false;
 }
 
+namespace {
+
+constexpr float shortBranchMm = 20;
+
+// Rebuilds the links of slices k, k + 1.
+void relink(SliceStack& stack, std::size_t k) {
+  stack.links[k].clear();
+  const auto& lower = stack.slices[k].contours;
+  const auto& upper = stack.slices[k + 1].contours;
+  for (std::uint32_t a = 0; a < lower.size(); ++a)
+    for (std::uint32_t b = 0; b < upper.size(); ++b)
+      if (contoursOverlap(lower[a], upper[b])) stack.links[k].push_back({a, b});
+}
+
+// Short dead-end branches -- a toe's tip, a scrap of noise, an earlobe -- that merge into a
+// bigger contour within `maxSlices` are dropped: too small to be part of the body's model, and
+// each merge of a contour smaller than the sampling is a fold in the woven surface.
+void removeShortBranches(SliceStack& stack, std::size_t maxSlices) {
+  std::vector<std::vector<std::uint8_t>> drop(stack.slices.size());
+  for (std::size_t k = 0; k < stack.slices.size(); ++k) drop[k].assign(stack.slices[k].contours.size(), 0);
+  for (int direction : {+1, -1}) {
+    for (std::size_t k = 0; k < stack.slices.size(); ++k) {
+      for (std::uint32_t c = 0; c < stack.slices[k].contours.size(); ++c) {
+        const bool deadEnd = direction > 0 ? stack.linkedBelow(k, c).empty() : stack.linkedAbove(k, c).empty();
+        if (!deadEnd) continue;
+        std::vector<std::pair<std::size_t, std::uint32_t>> track{{k, c}};
+        bool merges = false;
+        while (track.size() <= maxSlices) {
+          const auto [tk, tc] = track.back();
+          const auto next = direction > 0 ? stack.linkedAbove(tk, tc) : stack.linkedBelow(tk, tc);
+          if (next.size() != 1) break;
+          const std::size_t nk = direction > 0 ? tk + 1 : tk - 1;
+          const auto back = direction > 0 ? stack.linkedBelow(nk, next[0]) : stack.linkedAbove(nk, next[0]);
+          if (back.size() > 1) {
+            merges = true;
+            break;
+          }
+          track.emplace_back(nk, next[0]);
+        }
+        if (merges)
+          for (const auto& [tk, tc] : track) drop[tk][tc] = 1;
+      }
+    }
+  }
+  for (std::size_t k = 0; k < stack.slices.size(); ++k) {
+    auto& contours = stack.slices[k].contours;
+    std::size_t kept = 0;
+    for (std::size_t c = 0; c < contours.size(); ++c) {
+      if (drop[k][c]) continue;
+      if (kept != c) contours[kept] = std::move(contours[c]);
+      ++kept;
+    }
+    contours.resize(kept);
+  }
+  for (std::size_t k = 0; k + 1 < stack.slices.size(); ++k) relink(stack, k);
+}
+
+}  // namespace
+
 SliceStack sliceBody(const SurfaceSections& surface, float spacing, unsigned threads) {
   SliceStack stack;
   stack.spacing = spacing;
@@ -44,13 +103,8 @@ SliceStack sliceBody(const SurfaceSections& surface, float spacing, unsigned thr
   std::vector<std::vector<Contour>> sections = surface.horizontalSections(heights, threads);
   for (std::size_t k = 0; k < heights.size(); ++k) stack.slices.push_back({heights[k], std::move(sections[k])});
   stack.links.resize(stack.slices.empty() ? 0 : stack.slices.size() - 1);
-  for (std::size_t k = 0; k + 1 < stack.slices.size(); ++k) {
-    const auto& lower = stack.slices[k].contours;
-    const auto& upper = stack.slices[k + 1].contours;
-    for (std::uint32_t a = 0; a < lower.size(); ++a)
-      for (std::uint32_t b = 0; b < upper.size(); ++b)
-        if (contoursOverlap(lower[a], upper[b])) stack.links[k].push_back({a, b});
-  }
+  for (std::size_t k = 0; k + 1 < stack.slices.size(); ++k) relink(stack, k);
+  removeShortBranches(stack, std::size_t(std::ceil(shortBranchMm / spacing)));
   return stack;
 }
 
