@@ -1,4 +1,4 @@
 scanstation_module(NAME mesh
-  SOURCES src/triangle_mesh.cpp src/mesh_distance.cpp
+  SOURCES src/triangle_mesh.cpp src/mesh_distance.cpp src/mesh_topology.cpp src/self_intersection.cpp
   PUBLIC_DEPS scanstation::common
   PRIVATE_DEPS embree)
