@@ -11,3 +11,11 @@ target_include_directories(scanstation_cloud_bench SYSTEM PRIVATE ${PCL_INCLUDE_
 target_compile_definitions(scanstation_cloud_bench PRIVATE ${PCL_DEFINITIONS} SCANSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(scanstation_cloud_bench PRIVATE scanstation_scan_fixtures scanstation::io benchmark::benchmark
   ${PCL_LIBRARIES} scanstation_warnings)
+
+# PCL's Poisson: the textbook surface to compare ours against, as a library for the benchmarks.
+find_package(PCL 1.13 REQUIRED COMPONENTS common surface)
+add_library(scanstation_poisson_baseline STATIC poisson_baseline.cpp)
+target_include_directories(scanstation_poisson_baseline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(scanstation_poisson_baseline SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(scanstation_poisson_baseline PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(scanstation_poisson_baseline PUBLIC scanstation::mesh PRIVATE ${PCL_LIBRARIES} scanstation_warnings)
