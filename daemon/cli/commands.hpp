@@ -40,6 +40,19 @@ struct InspectArguments {
 };
 int runInspect(const InspectArguments& args);
 
+struct BodyArguments {
+  std::filesystem::path input;  // cloud.ply from `process`, or a mesh (OBJ) with fromMesh
+  std::filesystem::path out;
+  bool fromMesh = false;
+  std::optional<std::filesystem::path> lodFile;
+  std::optional<float> spacing;
+  std::optional<float> maxDeviation;
+  std::vector<std::string> sectors;     // PART=DEGREES
+  std::vector<std::string> tolerances;  // PART=TAU
+  unsigned threads = 0;
+};
+int runBody(const BodyArguments& args);
+
 // "scanstation <command>: <message>" on stderr; returns the exit code for failures.
 int reportError(std::string_view command, std::string_view message);
 

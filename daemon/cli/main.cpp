@@ -35,6 +35,18 @@ int main(int argc, char** argv) {
   processCommand->add_option("recording", process.recording, "recording folder")->required();
   processCommand->add_option("--out", process.out, "new output folder (must not exist)")->required();
 
+  BodyArguments body;
+  auto* bodyCommand = app.add_subcommand("body", "build the semantic body of a cloud or a mesh (body.ply, semantic.json, measurements.json)");
+  bodyCommand->add_option("input", body.input, "cloud.ply from `process`, or a body mesh (OBJ) with --from-mesh")->required();
+  bodyCommand->add_option("--out", body.out, "new output folder (must not exist)")->required();
+  bodyCommand->add_flag("--from-mesh", body.fromMesh, "the input is a closed body mesh (OBJ), not a scan");
+  bodyCommand->add_option("--lod", body.lodFile, "level of detail (TOML, see config/body-lod.toml)");
+  bodyCommand->add_option("--spacing", body.spacing, "distance between sections, mm")->check(CLI::Range(1.0, 50.0));
+  bodyCommand->add_option("--max-deviation", body.maxDeviation, "largest distance of the mesh from the sections, mm");
+  bodyCommand->add_option("--sector", body.sectors, "sector angle of a part, PART=DEGREES (repeatable; e.g. torso=18)");
+  bodyCommand->add_option("--tolerance", body.tolerances, "sampling tolerance of a part, PART=TAU (repeatable; e.g. arms=0.2)");
+  bodyCommand->add_option("--threads", body.threads, "worker threads (default: one per core)");
+
   InspectArguments inspect;
   auto* inspectCommand = app.add_subcommand("inspect", "validate a recording (or a rig definition) and summarise it");
   inspectCommand->add_option("path", inspect.path, "recording folder, or rig definition (.toml)")->required();
@@ -49,5 +61,6 @@ int main(int argc, char** argv) {
   if (*synthCommand) return runSynth(synth);
   if (*captureCommand) return runCapture(capture);
   if (*processCommand) return runProcess(process);
+  if (*bodyCommand) return runBody(body);
   return runInspect(inspect);
 }
