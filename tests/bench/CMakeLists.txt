@@ -19,3 +19,9 @@ target_include_directories(scanstation_poisson_baseline PUBLIC ${CMAKE_CURRENT_S
 target_include_directories(scanstation_poisson_baseline SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(scanstation_poisson_baseline PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(scanstation_poisson_baseline PUBLIC scanstation::mesh PRIVATE ${PCL_LIBRARIES} scanstation_warnings)
+
+# The semantic body against PCL's Poisson on the same fused cloud.
+add_executable(scanstation_body_bench body_bench.cpp)
+target_compile_definitions(scanstation_body_bench PRIVATE SCANSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(scanstation_body_bench PRIVATE scanstation_scan_fixtures scanstation_poisson_baseline scanstation::body
+  scanstation::io benchmark::benchmark scanstation_warnings)

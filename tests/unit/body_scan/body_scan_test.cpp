@@ -1,0 +1,77 @@
+// The semantic body end to end on scans of known truth: a shipped body synthesised with the test
+// rig at the default noise, processed into a cloud, then built into a semantic body, and its
+// girths compared with the tape girths of the source mesh cut by the very same planes.
+//
+// What holds today (and is asserted): the pipeline segments every shipped body, the woven surface
+// is closed (no boundary edge), the inseam agrees with the source's, and the waist and hip girths -- the large torso girths away from the arms -- are
+// within ISO 20685-1's 9 mm. What does not yet (issue 4, open): the chest and thigh girths, whose
+// sections bridge the unseen armpit and inner-thigh surfaces, and the small girths at this rig's
+// 4 mm pixel pitch; and a woven surface that is a single oriented 2-manifold, which it is not yet
+// from a scan. The girths are printed, so a change that improves them shows.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "scan_fixtures.hpp"
+#include "scanstation/body/semantic_body.hpp"
+#include "scanstation/io/mesh_obj.hpp"
+#include "scanstation/mesh/mesh_topology.hpp"
+#include "scanstation/rig/rig_toml.hpp"
+
+namespace scanstation::body {
+namespace {
+
+const std::filesystem::path kSource = SCANSTATION_SOURCE_DIR;
+
+struct ScannedBody {
+  TriangleMesh source;
+  SemanticBody body;
+};
+
+ScannedBody scanAndBuild(const std::string& name) {
+  ScannedBody out;
+  out.source = readObj(kSource / "tests/data/bodies" / name / "body.obj").value();
+  const RigDefinition rig = loadRigToml(kSource / "config/rigs/tc2-12-test.toml").value();
+  auto scene = SynthScene::create(out.source, 700).value();
+  auto captures = test::synthesiseCaptures(rig, scene, SynthOptions{}).value();
+  ScanProcessor processor(rig);
+  const PointCloud cloud = processor.process(captures).value().cloud;
+  auto sections = cloudSections(cloud).value();
+  auto built = buildSemanticBody(*sections, {});
+  EXPECT_TRUE(built.has_value()) << name << ": " << built.error().message;
+  if (built) out.body = std::move(*built);
+  return out;
+}
+
+class BodyFromScan : public testing::TestWithParam<std::string> {};
+
+TEST_P(BodyFromScan, TorsoGirthsMatchTheSourceWithinIso20685AndTheSurfaceIsClosed) {
+  const ScannedBody scanned = scanAndBuild(GetParam());
+  ASSERT_FALSE(scanned.body.measurements.girths.empty());
+  auto truth = meshSections(scanned.source).value();
+  for (const Girth& g : scanned.body.measurements.girths) {
+    const bool horizontal = g.normal.y() > 0.999f;
+    const PlaneGirth source = girthInPlane(*truth, SectionPlane::through(g.point, g.normal), horizontal ? 1e9f : 160);
+    ASSERT_TRUE(source.found) << g.name << ": the plane's point is not inside the source's section";
+    const float error = g.value - source.tape;
+    std::printf("%s %-16s ours %7.1f  source %7.1f  error %+6.1f mm  bridged %.2f\n", GetParam().c_str(), g.name.c_str(), g.value,
+                source.tape, error, g.bridged);
+    if (g.name == "waist" || g.name == "hip") {
+      EXPECT_LE(std::abs(error), 9.0f) << g.name;
+    }
+  }
+  const MeshTopologyReport topology = analyseTopology(scanned.body.surface.mesh);
+  // Closed; not yet one oriented 2-manifold from a scan (non-manifold edges where scraps of hands
+  // and bridged sections branch; see the note at the top).
+  EXPECT_EQ(topology.boundaryEdges, 0u) << topology.describe();
+  // The inseam is read off the legs' merge, which the unseen inner thighs do not move much.
+  auto fromMesh = buildSemanticBody(*truth, {}).value();
+  EXPECT_NEAR(scanned.body.measurements.length("inseam")->value, fromMesh.measurements.length("inseam")->value, 15.0f);
+}
+
+INSTANTIATE_TEST_SUITE_P(ShippedBodies, BodyFromScan, testing::Values("mh_male_average", "mh_female_average"));
+
+}  // namespace
+}  // namespace scanstation::body
