@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace scanstation::body {
@@ -15,29 +16,89 @@ struct Loop {
   std::vector<Point2> points;
 };
 
-// Correspondence triangulation of two closed loops (Christiansen & Sederberg's greedy rule for
-// Meyers' tiling): from the nearest pair of starts, always take the shorter of the two next
-// diagonals. (Matching by arc length instead folds triangles where one contour has a notch the
-// other has not -- lips, toes -- and measured four times the self-intersections.)
-void tileLoops(const Loop& lower, const Loop& upper, std::vector<Triangle>& out) {
+// Correspondence triangulation of two closed loops (Meyers et al.; Fuchs, Kedem & Uselton's
+// optimal tiling): from the nearest pair of starts, the monotone tiling of least total area,
+// by dynamic programming over (i, j). Greedy rules (shortest diagonal, arc length) run ahead on
+// one loop where the other is pinched -- a crotch just merged, lips -- and fold triangles across.
+float tileFrom(const Loop& lower, std::size_t lowerStart, const Loop& upper, float rise, std::vector<Triangle>& strip) {
   const std::size_t n = lower.ids.size(), m = upper.ids.size();
   std::size_t shift = 0;
+  const Point2 start = lower.points[lowerStart];
   for (std::size_t j = 1; j < m; ++j)
-    if ((upper.points[j] - lower.points[0]).squaredNorm() < (upper.points[shift] - lower.points[0]).squaredNorm()) shift = j;
-  auto L = [&](std::size_t i) { return lower.ids[i % n]; };
-  auto U = [&](std::size_t j) { return upper.ids[(shift + j) % m]; };
-  auto pl = [&](std::size_t i) { return lower.points[i % n]; };
-  auto pu = [&](std::size_t j) { return upper.points[(shift + j) % m]; };
-  std::size_t i = 0, j = 0;
-  while (i < n || j < m) {
-    if (i < n && (j == m || (pu(j) - pl(i + 1)).squaredNorm() <= (pu(j + 1) - pl(i)).squaredNorm())) {
-      out.push_back({L(i), L(i + 1), U(j)});
-      ++i;
-    } else {
-      out.push_back({L(i), U(j + 1), U(j)});
-      ++j;
+    if ((upper.points[j] - start).squaredNorm() < (upper.points[shift] - start).squaredNorm()) shift = j;
+  auto pl = [&](std::size_t i) {
+    const Point2& q = lower.points[(lowerStart + i) % n];
+    return Eigen::Vector3f(q.x(), 0, q.y());
+  };
+  auto pu = [&](std::size_t j) {
+    const Point2& q = upper.points[(shift + j) % m];
+    return Eigen::Vector3f(q.x(), rise, q.y());
+  };
+  auto area = [](const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c) {
+    return (b - a).cross(c - a).norm();
+  };
+  // cost[i][j]: least area tiling L[0..i] against U[0..j]; step: 1 advanced lower, 0 upper.
+  const std::size_t width = m + 1;
+  std::vector<float> cost((n + 1) * width, std::numeric_limits<float>::infinity());
+  std::vector<std::uint8_t> step((n + 1) * width, 0);
+  cost[0] = 0;
+  for (std::size_t i = 0; i <= n; ++i) {
+    for (std::size_t j = 0; j <= m; ++j) {
+      const std::size_t at = i * width + j;
+      if (i > 0) {
+        const float c = cost[(i - 1) * width + j] + area(pl(i - 1), pl(i), pu(j));
+        if (c < cost[at]) {
+          cost[at] = c;
+          step[at] = 1;
+        }
+      }
+      if (j > 0) {
+        const float c = cost[i * width + j - 1] + area(pl(i), pu(j), pu(j - 1));
+        if (c < cost[at]) {
+          cost[at] = c;
+          step[at] = 0;
+        }
+      }
     }
   }
+  auto L = [&](std::size_t i) { return lower.ids[(lowerStart + i) % n]; };
+  auto U = [&](std::size_t j) { return upper.ids[(shift + j) % m]; };
+  strip.clear();
+  for (std::size_t i = n, j = m; i > 0 || j > 0;) {
+    if (step[i * width + j] == 1) {
+      strip.push_back({L(i - 1), L(i), U(j)});
+      --i;
+    } else {
+      strip.push_back({L(i), U(j), U(j - 1)});
+      --j;
+    }
+  }
+  return cost.back();
+}
+
+// Where contours branch, the tiling from one pair of starts may fold; a few starts round the
+// loop are tried and the least area kept (the optimum of Fuchs et al. over all starts).
+// So are they where the first tiling has a diagonal far longer than the loops' own edges.
+void tileLoops(const Loop& lower, const Loop& upper, float rise, bool branching, std::vector<Triangle>& out,
+               const std::vector<Eigen::Vector3f>& vertices) {
+  std::vector<Triangle> best, strip;
+  float bestCost = tileFrom(lower, 0, upper, rise, best);
+  if (!branching) {
+    const float edge = (perimeter(lower.points) / float(lower.ids.size()) + perimeter(upper.points) / float(upper.ids.size())) / 2;
+    float longest = 0;
+    for (const Triangle& t : best)
+      for (int k = 0; k < 3; ++k) longest = std::max(longest, (vertices[t[std::size_t(k)]] - vertices[t[std::size_t((k + 1) % 3)]]).norm());
+    branching = longest > 2 * (edge + rise);
+  }
+  const std::size_t starts = branching ? std::min<std::size_t>(12, lower.ids.size()) : 1;
+  for (std::size_t s = 1; s < starts; ++s) {
+    const float cost = tileFrom(lower, s * lower.ids.size() / starts, upper, rise, strip);
+    if (cost < bestCost) {
+      bestCost = cost;
+      best.swap(strip);
+    }
+  }
+  out.insert(out.end(), best.begin(), best.end());
 }
 
 // Ear clipping of a counter-clockwise polygon; `up` false reverses the triangles (a cap facing down).
@@ -77,6 +138,34 @@ void capLoop(const Loop& loop, bool up, std::vector<Triangle>& out) {
     }
   }
   if (left.size() == 3) emit(left[0], left[1], left[2]);
+}
+
+// Notches narrower than `width` and at most `depth` deep -- between toes, the slit of the lips --
+// are bridged at their mouth: between contours a few mm apart no tiling can follow a notch that
+// opens or closes, and sampling its two sides can cross them. The model keeps the body's shape
+// at its sampling.
+Contour withoutNotches(const Contour& contour, float width = 4.0f, float depth = 60.0f) {
+  const std::vector<Point2>& p = contour.points;
+  const std::size_t n = p.size();
+  std::vector<std::uint8_t> dropped(n, 0);
+  for (std::size_t a = 0; a < n; ++a) {
+    if (dropped[a]) continue;
+    float path = 0;
+    std::size_t mouth = a;
+    for (std::size_t step = 1; step < n / 2 && path < 2 * depth; ++step) {
+      const std::size_t b = (a + step) % n;
+      path += (p[b] - p[(b + n - 1) % n]).norm();
+      if (path >= 3 * width && (p[b] - p[a]).norm() < width) mouth = b;  // the farthest such b
+    }
+    for (std::size_t k = (a + 1) % n; mouth != a && k != mouth; k = (k + 1) % n) dropped[k] = 1;
+  }
+  Contour kept;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!dropped[k]) {
+      kept.points.push_back(p[k]);
+      kept.bridged.push_back(contour.bridged[k]);
+    }
+  return kept.size() >= 3 ? kept : contour;
 }
 
 class SurfaceBuilder {
@@ -139,7 +228,7 @@ class SurfaceBuilder {
   }
 
   Loop makeRing(std::size_t k, std::uint32_t c) {
-    const Contour& contour = stack_.slices[k].contours[c];
+    const Contour contour = withoutNotches(stack_.slices[k].contours[c]);
     const BodyPart part = seg_.parts[k][c];
     // Shoulder sections: split where the armpits' vertical lines cross them (three centroids).
     std::vector<std::uint32_t> splits;
@@ -259,7 +348,8 @@ class SurfaceBuilder {
       if (!stack_.linkedBelow(k + 1, c).empty()) upper[root(lowerCount + c)].push_back(&rings_[k + 1][c]);
     for (std::size_t g = 0; g < total; ++g)
       if (!lower[g].empty() && !upper[g].empty())
-        tileLoops(composite(lower[g], false, out), composite(upper[g], true, out), out);
+        tileLoops(composite(lower[g], false, out), composite(upper[g], true, out), stack_.slices[k + 1].y - stack_.slices[k].y,
+                  lower[g].size() > 1 || upper[g].size() > 1, out, surface_.mesh.vertices);
   }
 
   const SliceStack& stack_;

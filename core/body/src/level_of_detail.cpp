@@ -39,17 +39,32 @@ void sampleRun(const std::vector<Point2>& points, std::size_t from, std::size_t 
   const std::size_t n = points.size();
   const std::size_t length = (to + n - from) % n == 0 ? n : (to + n - from) % n;
   std::size_t last = from;
+  float previousAngle = 0;
   for (std::size_t step = 1; step < length; ++step) {
     const std::size_t j = (from + step) % n;
     const float angle = angleBetween(points[last] - centre, points[j] - centre);
-    bool keep = angle >= phi * (1 - tau);
-    // Would the chord to the next point leave any dropped point too far off?
-    const std::size_t next = (j + 1) % n;
-    for (std::size_t k = (last + 1) % n; !keep && k != next; k = (k + 1) % n)
-      keep = distanceToSegment(points[k], points[last], points[next]) > maxDeviation;
-    if (keep) {
-      kept.push_back(std::uint32_t(j));
-      last = j;
+    std::size_t chosen = n;  // none
+    if (angle >= phi) {
+      // Eq. 5-9: the point nearest the sector's edge; of two either side of it, the earlier.
+      const std::size_t before = (j + n - 1) % n;
+      const bool earlier = before != last && std::abs(1 - previousAngle / phi) <= std::abs(1 - angle / phi) &&
+                           std::abs(1 - previousAngle / phi) < tau;
+      chosen = earlier ? before : j;
+    } else {
+      // Would the chord to the next point leave any dropped point too far off?
+      const std::size_t next = (j + 1) % n;
+      for (std::size_t k = (last + 1) % n; k != next; k = (k + 1) % n)
+        if (distanceToSegment(points[k], points[last], points[next]) > maxDeviation) {
+          chosen = j;
+          break;
+        }
+    }
+    if (chosen != n) {
+      kept.push_back(std::uint32_t(chosen));
+      last = chosen;
+      previousAngle = angleBetween(points[last] - centre, points[j] - centre);  // 0 when j itself was kept
+    } else {
+      previousAngle = angle;
     }
   }
   kept.push_back(std::uint32_t(to % n));

@@ -69,10 +69,11 @@ class MeshSections final : public SurfaceSections {
         found->second.hasNext = false;
         at = found->second.next;
       }
+      contour.bridged.assign(contour.size(), 0);
+      removeRepeatedPoints(contour);
       // Clockwise loops are pockets (the mouth, the ear canals): the body's outer surface is what
       // is measured and meshed, as a scan would see it.
       if (contour.size() < 3 || signedArea(contour.points) <= 0) continue;
-      contour.bridged.assign(contour.size(), 0);
       if (std::isfinite(reach) && distanceToPolygon(contour.points, Point2(0, 0)) > reach &&
           !contains(contour.points, Point2(0, 0)))
         continue;

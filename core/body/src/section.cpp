@@ -39,6 +39,20 @@ float Contour::bridgedFraction() const {
   return float(std::ranges::count_if(bridged, [](std::uint8_t b) { return b != 0; })) / float(bridged.size());
 }
 
+void removeRepeatedPoints(Contour& contour, float epsilon) {
+  std::size_t kept = 0;
+  const float limit = epsilon * epsilon;
+  for (std::size_t i = 0; i < contour.points.size(); ++i) {
+    if (kept > 0 && (contour.points[i] - contour.points[kept - 1]).squaredNorm() <= limit) continue;
+    contour.points[kept] = contour.points[i];
+    contour.bridged[kept] = contour.bridged[i];
+    ++kept;
+  }
+  while (kept > 1 && (contour.points[kept - 1] - contour.points[0]).squaredNorm() <= limit) --kept;
+  contour.points.resize(kept);
+  contour.bridged.resize(kept);
+}
+
 namespace {
 float cross(const Point2& a, const Point2& b) { return a.x() * b.y() - a.y() * b.x(); }
 }  // namespace

@@ -48,34 +48,43 @@ void relink(SliceStack& stack, std::size_t k) {
       if (contoursOverlap(lower[a], upper[b])) stack.links[k].push_back({a, b});
 }
 
-// Short dead-end branches -- a toe's tip, a scrap of noise, an earlobe -- that merge into a
-// bigger contour within `maxSlices` are dropped: too small to be part of the body's model, and
-// each merge of a contour smaller than the sampling is a fold in the woven surface.
+// Short minor branches are dropped: tracks of at most `maxSlices` contours that end, or leave
+// and rejoin a contour at least twice their size, at both ends -- a toe's tip, a scrap of noise,
+// the lips inside the mouth's slit. They are too small for the body's model, and a contour that
+// branches off and back within a slice or two would be bridged twice onto the same edges.
 void removeShortBranches(SliceStack& stack, std::size_t maxSlices) {
+  auto area = [&](std::size_t k, std::uint32_t c) { return signedArea(stack.slices[k].contours[c].points); };
   std::vector<std::vector<std::uint8_t>> drop(stack.slices.size());
   for (std::size_t k = 0; k < stack.slices.size(); ++k) drop[k].assign(stack.slices[k].contours.size(), 0);
-  for (int direction : {+1, -1}) {
-    for (std::size_t k = 0; k < stack.slices.size(); ++k) {
-      for (std::uint32_t c = 0; c < stack.slices[k].contours.size(); ++c) {
-        const bool deadEnd = direction > 0 ? stack.linkedBelow(k, c).empty() : stack.linkedAbove(k, c).empty();
-        if (!deadEnd) continue;
-        std::vector<std::pair<std::size_t, std::uint32_t>> track{{k, c}};
-        bool merges = false;
-        while (track.size() <= maxSlices) {
-          const auto [tk, tc] = track.back();
-          const auto next = direction > 0 ? stack.linkedAbove(tk, tc) : stack.linkedBelow(tk, tc);
-          if (next.size() != 1) break;
-          const std::size_t nk = direction > 0 ? tk + 1 : tk - 1;
-          const auto back = direction > 0 ? stack.linkedBelow(nk, next[0]) : stack.linkedAbove(nk, next[0]);
-          if (back.size() > 1) {
-            merges = true;
-            break;
-          }
-          track.emplace_back(nk, next[0]);
+  for (std::size_t k = 0; k < stack.slices.size(); ++k) {
+    for (std::uint32_t c = 0; c < stack.slices[k].contours.size(); ++c) {
+      // Tracks are walked from their lowest contour: one whose link below is not one to one.
+      const auto below = stack.linkedBelow(k, c);
+      if (below.size() > 1) continue;  // a merge: the bigger side of a branch
+      if (below.size() == 1 && stack.linkedAbove(k - 1, below[0]).size() == 1) continue;  // inside a track
+      float largest = area(k, c);
+      bool minorStart = below.empty() || area(k - 1, below[0]) >= 2 * largest;
+      std::vector<std::pair<std::size_t, std::uint32_t>> track{{k, c}};
+      bool minorEnd = false;
+      while (track.size() <= maxSlices) {
+        const auto [tk, tc] = track.back();
+        const auto above = stack.linkedAbove(tk, tc);
+        if (above.empty()) {
+          minorEnd = true;
+          break;
         }
-        if (merges)
-          for (const auto& [tk, tc] : track) drop[tk][tc] = 1;
+        if (above.size() > 1) break;  // it splits: not a minor branch
+        const auto back = stack.linkedBelow(tk + 1, above[0]);
+        if (back.size() > 1) {
+          minorEnd = area(tk + 1, above[0]) >= 2 * largest;
+          break;
+        }
+        track.emplace_back(tk + 1, above[0]);
+        largest = std::max(largest, area(tk + 1, above[0]));
       }
+      minorStart = minorStart && (below.empty() || area(k - 1, below[0]) >= 2 * largest);
+      if (track.size() <= maxSlices && minorStart && minorEnd)
+        for (const auto& [tk, tc] : track) drop[tk][tc] = 1;
     }
   }
   for (std::size_t k = 0; k < stack.slices.size(); ++k) {

@@ -145,6 +145,7 @@ std::vector<Contour> traceZeroContours(const ScalarGrid& grid, float minArea, fl
   std::vector<Chain> chains = followChains(grid, linkCrossings(grid));
   std::vector<Contour> contours;
   auto keep = [&](Contour&& contour) {
+    removeRepeatedPoints(contour);  // a crossing at a grid node lands on two edges
     if (contour.size() >= 3 && signedArea(contour.points) >= minArea) contours.push_back(std::move(contour));
   };
 

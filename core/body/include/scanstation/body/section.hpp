@@ -36,6 +36,10 @@ struct Contour {
   float bridgedFraction() const;
 };
 
+// Drops points within `epsilon` of the point before them (a section through a mesh vertex
+// crosses several edges at that vertex), keeping the bridged flags in step.
+void removeRepeatedPoints(Contour& contour, float epsilon = 1e-3f);
+
 // Polygon geometry on a contour's points.
 float signedArea(const std::vector<Point2>& polygon);
 float perimeter(const std::vector<Point2>& polygon);
