@@ -126,22 +126,20 @@ class Measurer {
       const Chain& arm = arms[side];
       const BodyPart legPart = side == Left ? BodyPart::LeftLeg : BodyPart::RightLeg;
       const BodyPart armPart = side == Left ? BodyPart::LeftArm : BodyPart::RightArm;
-      // Thigh: the largest just below the crotch; ankle: the smallest above the foot.
+      // Thigh: the largest just below the crotch; ankle: the smallest above the foot, horizontal
+      // (the shin's axis, read above it, would tilt the plane into the heel).
       if (Status s = limbGirth(m, fmt::format("{}_thigh", sideName[side]), legPart, leg, alongAtHeight(leg, seg_.crotchY - 0.05f * H),
                                alongAtHeight(leg, seg_.crotchY - 0.02f * H), true);
           !s)
         return fail(s.error());
-      if (Status s = limbGirth(m, fmt::format("{}_ankle", sideName[side]), legPart, leg, alongAtHeight(leg, floor + 0.045f * H),
-                               alongAtHeight(leg, floor + 0.1f * H), false,
-                               std::pair{alongAtHeight(leg, floor + 0.12f * H), alongAtHeight(leg, floor + 0.22f * H)});
-          !s)
+      if (Status s = ankleGirth(m, fmt::format("{}_ankle", sideName[side]), legPart, leg, floor + 0.035f * H, floor + 0.12f * H); !s)
         return fail(s.error());
-      // Upper arm: 0.07 H below the armpit along the arm; wrist: the smallest 0.085 to 0.15 H
+      // Upper arm: 0.07 H below the armpit along the arm; wrist: the smallest 0.085 to 0.2 H
       // from the fingertips.
       const float upper = arm.length() - 0.07f * H;
       if (Status s = limbGirth(m, fmt::format("{}_upper_arm", sideName[side]), armPart, arm, upper, upper, true); !s)
         return fail(s.error());
-      if (Status s = limbGirth(m, fmt::format("{}_wrist", sideName[side]), armPart, arm, 0.085f * H, 0.15f * H, false,
+      if (Status s = limbGirth(m, fmt::format("{}_wrist", sideName[side]), armPart, arm, 0.085f * H, 0.2f * H, false,
                                std::pair{0.15f * H, 0.28f * H});
           !s)
         return fail(s.error());
@@ -246,6 +244,21 @@ class Measurer {
         best = Girth{name, g.tape, g.contour, part, plane.origin, plane.normal, g.bridged};
     }
     if (!best) return fail(ErrorCode::InvalidInput, fmt::format("no section across the limb found for the {} girth", name));
+    m.girths.push_back(*best);
+    return {};
+  }
+
+  Status ankleGirth(Measurements& m, std::string name, BodyPart part, const Chain& leg, float low, float high) const {
+    std::optional<Girth> best;
+    for (const ContourRef& r : leg.refs) {
+      const float y = stack_.slices[r.slice].y;
+      if (y < low || y > high) continue;
+      const Contour& c = contourOf(r);
+      const float tape = tapeLength(c.points);
+      if (!best || tape < best->value)
+        best = Girth{name, tape, perimeter(c.points), part, horizontalToWorld(pointInside(c), y), Eigen::Vector3f::UnitY(), c.bridgedFraction()};
+    }
+    if (!best) return fail(ErrorCode::InvalidInput, fmt::format("no {} section found between {:.0f} and {:.0f} mm", name, low, high));
     m.girths.push_back(*best);
     return {};
   }

@@ -40,9 +40,9 @@ class Segmenter {
     if (lowest == stack_.slices.end()) return fail(ErrorCode::InvalidInput, "no surface found in any section: is the input empty?");
     if (lowest->y > s.floorY + 150)
       return fail(ErrorCode::InvalidInput,
-                  fmt::format("the body does not reach the floor: its lowest section is {:.0f} mm above it; a standing "
+                  fmt::format("the body does not reach the floor: its lowest point is {:.0f} mm above it; a standing "
                               "subject's feet are on the platform",
-                              lowest->y - s.floorY));
+                              surface_.bounds().min.y() - s.floorY));
     const float top = surface_.bounds().max.y();
     const float height = top - s.floorY;
     if (height < 800 || height > 2300)
@@ -85,6 +85,7 @@ class Segmenter {
     s.trunk = followUp(crotchNode);
     const ContourRef crown = s.trunk.back();
     s.crownY = std::max(stack_.slices[crown.slice].y, surface_.topAbove(worldXZ(bounds(contourOf(crown).points))));
+    if (stack_.openTop > s.crownY - stack_.spacing) s.crownY = std::max(s.crownY, stack_.openTop);  // the dome over dark hair
     const float stature = s.stature();
     std::vector<std::uint8_t> onTrunk = mark(s.trunk);
     std::vector<std::uint8_t> onLegs = mark(legPaths[0]);

@@ -1,5 +1,7 @@
 #include "scanstation/body/slice_stack.hpp"
 
+#include "stack_repair.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -37,16 +39,8 @@ bool contoursOverlap(const Contour& a, const Contour& b) {
 namespace {
 
 constexpr float shortBranchMm = 20;
-
-// Rebuilds the links of slices k, k + 1.
-void relink(SliceStack& stack, std::size_t k) {
-  stack.links[k].clear();
-  const auto& lower = stack.slices[k].contours;
-  const auto& upper = stack.slices[k + 1].contours;
-  for (std::uint32_t a = 0; a < lower.size(); ++a)
-    for (std::uint32_t b = 0; b < upper.size(); ++b)
-      if (contoursOverlap(lower[a], upper[b])) stack.links[k].push_back({a, b});
-}
+constexpr float maxScrapAreaMm2 = 300;
+constexpr float maxVerticalGapMm = 200;  // a dark band of clothing is about 0.08 H
 
 // Short minor branches are dropped: tracks of at most `maxSlices` contours that end, or leave
 // and rejoin a contour at least twice their size, at both ends -- a toe's tip, a scrap of noise,
@@ -63,7 +57,6 @@ void removeShortBranches(SliceStack& stack, std::size_t maxSlices) {
       if (below.size() > 1) continue;  // a merge: the bigger side of a branch
       if (below.size() == 1 && stack.linkedAbove(k - 1, below[0]).size() == 1) continue;  // inside a track
       float largest = area(k, c);
-      bool minorStart = below.empty() || area(k - 1, below[0]) >= 2 * largest;
       std::vector<std::pair<std::size_t, std::uint32_t>> track{{k, c}};
       bool minorEnd = false;
       while (track.size() <= maxSlices) {
@@ -82,22 +75,15 @@ void removeShortBranches(SliceStack& stack, std::size_t maxSlices) {
         track.emplace_back(tk + 1, above[0]);
         largest = std::max(largest, area(tk + 1, above[0]));
       }
-      minorStart = minorStart && (below.empty() || area(k - 1, below[0]) >= 2 * largest);
+      const bool minorStart = below.empty() || area(k - 1, below[0]) >= 2 * largest;
+      // A short piece on its own (both ends open) may be a limb seen in pieces: only scraps go.
+      const bool isolated = below.empty() && stack.linkedAbove(track.back().first, track.back().second).empty();
+      if (isolated && largest > maxScrapAreaMm2) continue;
       if (track.size() <= maxSlices && minorStart && minorEnd)
         for (const auto& [tk, tc] : track) drop[tk][tc] = 1;
     }
   }
-  for (std::size_t k = 0; k < stack.slices.size(); ++k) {
-    auto& contours = stack.slices[k].contours;
-    std::size_t kept = 0;
-    for (std::size_t c = 0; c < contours.size(); ++c) {
-      if (drop[k][c]) continue;
-      if (kept != c) contours[kept] = std::move(contours[c]);
-      ++kept;
-    }
-    contours.resize(kept);
-  }
-  for (std::size_t k = 0; k + 1 < stack.slices.size(); ++k) relink(stack, k);
+  eraseContours(stack, drop);
 }
 
 }  // namespace
@@ -112,8 +98,13 @@ SliceStack sliceBody(const SurfaceSections& surface, float spacing, unsigned thr
   std::vector<std::vector<Contour>> sections = surface.horizontalSections(heights, threads);
   for (std::size_t k = 0; k < heights.size(); ++k) stack.slices.push_back({heights[k], std::move(sections[k])});
   stack.links.resize(stack.slices.empty() ? 0 : stack.slices.size() - 1);
-  for (std::size_t k = 0; k + 1 < stack.slices.size(); ++k) relink(stack, k);
+  for (std::size_t k = 0; k + 1 < stack.slices.size(); ++k) relinkSlices(stack, k);
   removeShortBranches(stack, std::size_t(std::ceil(shortBranchMm / spacing)));
+  // A scan: fill what the heads could not see.
+  if (surface.measured()) {
+    fillVerticalGaps(stack, std::size_t(std::ceil(maxVerticalGapMm / spacing)));
+    stack.openTop = extendOpenTops(stack);
+  }
   return stack;
 }
 

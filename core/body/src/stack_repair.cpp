@@ -1,0 +1,243 @@
+#include "stack_repair.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "zero_contours.hpp"
+
+namespace scanstation::body {
+namespace {
+
+constexpr float maxSlantMm = 25;
+
+bool overlapsAny(const Contour& c, const std::vector<const Contour*>& set) {
+  return std::ranges::any_of(set, [&](const Contour* other) { return contoursOverlap(c, *other); });
+}
+
+// Signed distance to a set of contours on `grid`'s nodes (negative inside any).
+std::vector<float> signedDistance(const ScalarGrid& grid, const std::vector<const Contour*>& set) {
+  std::vector<float> field(grid.value.size());
+  for (int j = 0; j < grid.height; ++j)
+    for (int i = 0; i < grid.width; ++i) {
+      const Point2 q = grid.node(i, j);
+      float distance = std::numeric_limits<float>::infinity();
+      bool inside = false;
+      for (const Contour* c : set) {
+        distance = std::min(distance, distanceToPolygon(c->points, q));
+        inside = inside || contains(c->points, q);
+      }
+      field[grid.index(i, j)] = inside ? -distance : distance;
+    }
+  return field;
+}
+
+Point2 setCentroid(const std::vector<const Contour*>& set) {
+  Point2 sum(0, 0);
+  float area = 0;
+  for (const Contour* c : set) {
+    const float a = std::max(signedArea(c->points), 1e-3f);
+    sum += a * areaCentroid(c->points);
+    area += a;
+  }
+  return sum / area;
+}
+
+std::vector<const Contour*> shifted(const std::vector<const Contour*>& set, const Point2& by, std::vector<Contour>& storage) {
+  storage.clear();
+  for (const Contour* c : set) {
+    Contour moved = *c;
+    for (Point2& p : moved.points) p -= by;
+    storage.push_back(std::move(moved));
+  }
+  std::vector<const Contour*> out;
+  for (const Contour& c : storage) out.push_back(&c);
+  return out;
+}
+
+// The sections between `below` and `above`, `steps` slices apart: their signed distance fields,
+// each about its own centroid (a limb slants), blended linearly, the centroid moving with them.
+std::vector<std::vector<Contour>> blend(const std::vector<const Contour*>& belowSet, const std::vector<const Contour*>& aboveSet,
+                                        std::size_t steps) {
+  const Point2 from = setCentroid(belowSet), to = setCentroid(aboveSet);
+  std::vector<Contour> belowStorage, aboveStorage;
+  const std::vector<const Contour*> below = shifted(belowSet, from, belowStorage), above = shifted(aboveSet, to, aboveStorage);
+  Box2 box = bounds(below[0]->points);
+  for (const auto* set : {&below, &above})
+    for (const Contour* c : *set) {
+      const Box2 b = bounds(c->points);
+      box.min = box.min.cwiseMin(b.min);
+      box.max = box.max.cwiseMax(b.max);
+    }
+  const float cell = 2, margin = 10;
+  ScalarGrid grid;
+  grid.reset(int((box.max.x() - box.min.x() + 2 * margin) / cell) + 2, int((box.max.y() - box.min.y() + 2 * margin) / cell) + 2,
+             cell, box.min - Point2(margin, margin));
+  std::ranges::fill(grid.known, std::uint8_t(1));
+  const std::vector<float> a = signedDistance(grid, below), b = signedDistance(grid, above);
+  std::vector<std::vector<Contour>> out;
+  for (std::size_t s = 1; s < steps; ++s) {
+    const float t = float(s) / float(steps);
+    for (std::size_t k = 0; k < grid.value.size(); ++k) grid.value[k] = (1 - t) * a[k] + t * b[k];
+    std::vector<Contour> contours = traceZeroContours(grid, 1.0f, 0.0f);
+    const Point2 centre = (1 - t) * from + t * to;
+    for (Contour& c : contours) {
+      for (Point2& p : c.points) p += centre;
+      std::ranges::fill(c.bridged, std::uint8_t(1));
+    }
+    out.push_back(std::move(contours));
+  }
+  return out;
+}
+
+}  // namespace
+
+void relinkSlices(SliceStack& stack, std::size_t k) {
+  stack.links[k].clear();
+  const auto& lower = stack.slices[k].contours;
+  const auto& upper = stack.slices[k + 1].contours;
+  for (std::uint32_t a = 0; a < lower.size(); ++a)
+    for (std::uint32_t b = 0; b < upper.size(); ++b)
+      if (contoursOverlap(lower[a], upper[b])) stack.links[k].push_back({a, b});
+}
+
+void eraseContours(SliceStack& stack, const std::vector<std::vector<std::uint8_t>>& drop) {
+  for (std::size_t k = 0; k < stack.slices.size(); ++k) {
+    auto& contours = stack.slices[k].contours;
+    std::size_t kept = 0;
+    for (std::size_t c = 0; c < contours.size(); ++c) {
+      if (drop[k][c]) continue;
+      if (kept != c) contours[kept] = std::move(contours[c]);
+      ++kept;
+    }
+    contours.resize(kept);
+  }
+  for (std::size_t k = 0; k + 1 < stack.slices.size(); ++k) relinkSlices(stack, k);
+}
+
+// Marks everything linked above (k, c), transitively, if all of it is smaller than `limit`;
+// false (and nothing marked) otherwise.
+bool markScrapsAbove(const SliceStack& stack, std::size_t k, std::uint32_t c, float limit,
+                     std::vector<std::vector<std::uint8_t>>& drop) {
+  std::vector<std::pair<std::size_t, std::uint32_t>> todo{{k, c}}, found;
+  while (!todo.empty()) {
+    const auto [tk, tc] = todo.back();
+    todo.pop_back();
+    for (std::uint32_t up : stack.linkedAbove(tk, tc)) {
+      if (signedArea(stack.slices[tk + 1].contours[up].points) >= limit) return false;
+      if (std::ranges::find(found, std::pair{tk + 1, up}) != found.end()) continue;
+      found.emplace_back(tk + 1, up);
+      todo.emplace_back(tk + 1, up);
+    }
+  }
+  for (const auto& [fk, fc] : found) drop[fk][fc] = 1;
+  return true;
+}
+
+void fillVerticalGaps(SliceStack& stack, std::size_t maxGapSlices) {
+  for (std::size_t kb = 2; kb < stack.slices.size(); ++kb) {
+    for (std::uint32_t c = 0; c < stack.slices[kb].contours.size(); ++c) {
+      if (!stack.linkedBelow(kb, c).empty()) continue;
+      const Contour& start = stack.slices[kb].contours[c];
+      // The nearest slice below where something under this contour ends.
+      // A limb slants, up to 45 degrees: what continues it g slices down may lie g spacings
+      // aside -- but no more than a short gap's worth, or unrelated pieces would be joined.
+      auto under = [&](const Contour& other, std::size_t g) {
+        return bounds(other.points).overlaps(bounds(start.points), std::min(float(g) * stack.spacing, maxSlantMm));
+      };
+      std::size_t ka = kb;
+      for (std::size_t g = 2; g <= maxGapSlices && g <= kb && ka == kb; ++g) {
+        const std::size_t k = kb - g;
+        for (std::uint32_t a = 0; a < stack.slices[k].contours.size(); ++a)
+          if (stack.linkedAbove(k, a).empty() && under(stack.slices[k].contours[a], g)) ka = k;
+      }
+      if (ka == kb) continue;
+      std::vector<const Contour*> above{&start}, below;
+      for (std::uint32_t a = 0; a < stack.slices[ka].contours.size(); ++a)
+        if (stack.linkedAbove(ka, a).empty() && under(stack.slices[ka].contours[a], kb - ka))
+          below.push_back(&stack.slices[ka].contours[a]);
+      if (below.empty()) continue;  // what lies under it goes on upward elsewhere: not a gap
+      for (std::uint32_t b = 0; b < stack.slices[kb].contours.size(); ++b)
+        if (b != c && stack.linkedBelow(kb, b).empty() && overlapsAny(stack.slices[kb].contours[b], below))
+          above.push_back(&stack.slices[kb].contours[b]);
+      std::vector<std::vector<Contour>> filled = blend(below, above, kb - ka);
+      for (std::size_t s = 0; s < filled.size(); ++s)
+        for (Contour& contour : filled[s]) stack.slices[ka + 1 + s].contours.push_back(std::move(contour));
+      for (std::size_t k = ka; k < kb; ++k) relinkSlices(stack, k);
+    }
+  }
+}
+
+float extendOpenTops(SliceStack& stack, float minOpenRadiusMm, float fitMm) {
+  float highest = -std::numeric_limits<float>::infinity();
+  const std::size_t fitSlices = std::size_t(std::ceil(fitMm / stack.spacing));
+  // Scraps over wide tops first, so that those tops are open.
+  std::vector<std::vector<std::uint8_t>> drop(stack.slices.size());
+  for (std::size_t k = 0; k < stack.slices.size(); ++k) drop[k].assign(stack.slices[k].contours.size(), 0);
+  bool any = false;
+  for (std::size_t k = fitSlices; k + 1 < stack.slices.size(); ++k)
+    for (std::uint32_t c = 0; c < stack.slices[k].contours.size(); ++c) {
+      const float area = signedArea(stack.slices[k].contours[c].points);
+      if (!drop[k][c] && area >= 3.14159265f * minOpenRadiusMm * minOpenRadiusMm && !stack.linkedAbove(k, c).empty())
+        any |= markScrapsAbove(stack, k, c, 0.1f * area, drop);
+    }
+  if (any) eraseContours(stack, drop);
+  for (std::size_t k = fitSlices; k < stack.slices.size(); ++k) {
+    for (std::uint32_t c = 0; c < stack.slices[k].contours.size(); ++c) {
+      if (!stack.linkedAbove(k, c).empty()) continue;
+      const Contour top = stack.slices[k].contours[c];
+      const float radius = std::sqrt(std::max(0.0f, signedArea(top.points)) / 3.14159265f);
+      if (radius < minOpenRadiusMm) continue;
+      // The track below it, one contour per slice (the biggest linked).
+      std::vector<std::pair<float, float>> profile{{stack.slices[k].y, radius * radius}};
+      std::uint32_t at = c;
+      for (std::size_t down = k; down > 0 && profile.size() <= fitSlices; --down) {
+        const auto below = stack.linkedBelow(down, at);
+        if (below.size() != 1) break;
+        at = below[0];
+        const float area = std::max(0.0f, signedArea(stack.slices[down - 1].contours[at].points));
+        profile.emplace_back(stack.slices[down - 1].y, area / 3.14159265f);
+      }
+      if (profile.size() < 4) continue;
+      Eigen::MatrixXd A(profile.size(), 3);
+      Eigen::VectorXd r2(profile.size());
+      const double y0 = stack.slices[k].y;
+      for (std::size_t i = 0; i < profile.size(); ++i) {
+        const double dy = profile[i].first - y0;
+        A.row(Eigen::Index(i)) << 1, dy, dy * dy;
+        r2(Eigen::Index(i)) = profile[i].second;
+      }
+      const Eigen::Vector3d fit = A.colPivHouseholderQr().solve(r2);
+      // Where the fitted r^2 falls to 0 above the top; no closing fit: a straight-sided top.
+      const double a = fit(2), b = fit(1), cc = fit(0);
+      double rise = 0;
+      if (a < 0) rise = (-b - std::sqrt(std::max(0.0, b * b - 4 * a * cc))) / (2 * a);
+      if (!(rise > stack.spacing) || rise > 250) continue;
+      const Point2 centre = areaCentroid(top.points);
+      const float topY = float(y0 + rise);
+      highest = std::max(highest, topY);
+      std::uint32_t below = c;
+      for (std::size_t up = k + 1;; ++up) {
+        const float y = stack.slices[k].y + float(up - k) * stack.spacing;
+        const double dy = y - y0;
+        const double r = std::sqrt(std::max(0.0, cc + b * dy + a * dy * dy));
+        if (y >= topY || r < 3) break;
+        if (up >= stack.slices.size()) {
+          stack.slices.push_back({y, {}});
+          stack.links.emplace_back();
+        }
+        Contour ring = top;
+        const float scale = float(r) / radius;
+        for (Point2& p : ring.points) p = centre + scale * (p - centre);
+        std::ranges::fill(ring.bridged, std::uint8_t(1));
+        stack.slices[up].contours.push_back(std::move(ring));
+        stack.links[up - 1].push_back({below, std::uint32_t(stack.slices[up].contours.size() - 1)});
+        below = std::uint32_t(stack.slices[up].contours.size() - 1);
+      }
+    }
+  }
+  return highest;
+}
+
+}  // namespace scanstation::body

@@ -1,0 +1,29 @@
+#pragma once
+// Repairs of a scan's section stack where the data is missing over a height rather than round a
+// section: a band of dark clothing (no section at all over some centimetres), a slice or two lost
+// on a hand, and dark hair (the head's sections stop short of the crown).
+
+#include "scanstation/body/slice_stack.hpp"
+
+namespace scanstation::body {
+
+// Where a contour starts (nothing below it) and, at most `maxGapSlices` below, contours lie under
+// it with nothing above them, the sections in between are filled by blending the signed distance
+// fields of the two sides (so two legs below and one pelvis above blend with the change of
+// topology where the fields say). Every filled point is flagged as bridged.
+void fillVerticalGaps(SliceStack& stack, std::size_t maxGapSlices);
+
+// A top whose section is still wide (the data stopped, as on dark hair; a surface closing over
+// would have shrunk to a point) -- with nothing above it, or only scraps a tenth its size, which
+// are dropped -- is continued as a dome: the section's equivalent radius over
+// the last `fitMm` is fitted with r^2 = a + b y + c y^2 (an ellipsoid's profile), and scaled
+// copies of the top section are added up to where the fit reaches zero. Returns the highest
+// such dome top (or -infinity if none was added).
+float extendOpenTops(SliceStack& stack, float minOpenRadiusMm = 30, float fitMm = 60);
+
+// Links slices k and k + 1 from their contours' overlaps.
+void relinkSlices(SliceStack& stack, std::size_t k);
+// Removes the contours marked in `drop` (per slice, per contour) and relinks the stack.
+void eraseContours(SliceStack& stack, const std::vector<std::vector<std::uint8_t>>& drop);
+
+}  // namespace scanstation::body
