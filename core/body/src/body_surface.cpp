@@ -183,7 +183,19 @@ class SurfaceBuilder {
         if (linked(k, c)) rings_[k][c] = makeRing(k, c);
     }
     std::vector<Triangle> triangles;
-    for (std::size_t k = 0; k + 1 < slices; ++k) weave(k, triangles);
+    std::vector<Quad> quads;
+    for (std::size_t k = 0; k + 1 < slices; ++k) weave(k, triangles, quads);
+    // Two contours that branch apart and join again at the next slice are joined there twice,
+    // facing up and facing down, by the same quad: the pair cancels, leaving the contours one
+    // loop both ways.
+    std::ranges::sort(quads, {}, &Quad::key);
+    for (std::size_t q = 0; q < quads.size(); ++q) {
+      if (q + 1 < quads.size() && quads[q + 1].key == quads[q].key) {
+        ++q;
+        continue;
+      }
+      triangles.insert(triangles.end(), quads[q].triangles.begin(), quads[q].triangles.end());
+    }
     for (std::size_t k = 0; k < slices; ++k) {
       for (std::uint32_t c = 0; c < stack_.slices[k].contours.size(); ++c) {
         if (!linked(k, c)) continue;
@@ -251,13 +263,19 @@ class SurfaceBuilder {
     return ring;
   }
 
+  // A flat join between two contours of one slice (see composite).
+  struct Quad {
+    std::array<std::uint32_t, 4> key;
+    std::array<Triangle, 2> triangles;
+  };
+
   // Several contours as one loop, joined along a minimum spanning tree of closest point pairs.
   // Each join is a flat quad between an edge of one contour and the facing edge of the other
   // (the floor of the crotch, the top of an armpit): the loop leaves the first contour at the
   // quad's one side and comes back at its other, so no vertex is visited twice and every edge
   // keeps exactly two triangles. `facing` is the side the quads face: down where contours merge
   // going up, up where they split.
-  Loop composite(const std::vector<const Loop*>& loops, bool facingUp, std::vector<Triangle>& out) const {
+  Loop composite(const std::vector<const Loop*>& loops, bool facingUp, std::vector<Quad>& quads) const {
     if (loops.size() == 1) return *loops[0];
     struct Bridge {
       std::size_t at, child, childAt;
@@ -306,13 +324,12 @@ class SurfaceBuilder {
       const bool upward = (c.points[i1] - c.points[i]).x() * (d.points[j0] - c.points[i]).y() -
                               (c.points[i1] - c.points[i]).y() * (d.points[j0] - c.points[i]).x() >
                           0;
-      if (upward == facingUp) {
-        out.push_back({c.ids[i], c.ids[i1], d.ids[j0]});
-        out.push_back({c.ids[i], d.ids[j0], d.ids[j]});
-      } else {
-        out.push_back({c.ids[i], d.ids[j0], c.ids[i1]});
-        out.push_back({c.ids[i], d.ids[j], d.ids[j0]});
-      }
+      Quad quad;
+      if (upward == facingUp) quad.triangles = {{{c.ids[i], c.ids[i1], d.ids[j0]}, {c.ids[i], d.ids[j0], d.ids[j]}}};
+      else quad.triangles = {{{c.ids[i], d.ids[j0], c.ids[i1]}, {c.ids[i], d.ids[j], d.ids[j0]}}};
+      quad.key = {c.ids[i], c.ids[i1], d.ids[j0], d.ids[j]};
+      std::ranges::sort(quad.key);
+      quads.push_back(quad);
     }
     Loop joined;
     auto walk = [&](auto&& self, std::size_t loop, std::size_t start) -> void {
@@ -331,7 +348,7 @@ class SurfaceBuilder {
   }
 
   // Triangles between slice k and k + 1, per connected group of linked contours.
-  void weave(std::size_t k, std::vector<Triangle>& out) const {
+  void weave(std::size_t k, std::vector<Triangle>& out, std::vector<Quad>& quads) const {
     const std::size_t lowerCount = stack_.slices[k].contours.size();
     const std::size_t total = lowerCount + stack_.slices[k + 1].contours.size();
     std::vector<std::size_t> parent(total);
@@ -348,7 +365,7 @@ class SurfaceBuilder {
       if (!stack_.linkedBelow(k + 1, c).empty()) upper[root(lowerCount + c)].push_back(&rings_[k + 1][c]);
     for (std::size_t g = 0; g < total; ++g)
       if (!lower[g].empty() && !upper[g].empty())
-        tileLoops(composite(lower[g], false, out), composite(upper[g], true, out), stack_.slices[k + 1].y - stack_.slices[k].y,
+        tileLoops(composite(lower[g], false, quads), composite(upper[g], true, quads), stack_.slices[k + 1].y - stack_.slices[k].y,
                   lower[g].size() > 1 || upper[g].size() > 1, out, surface_.mesh.vertices);
   }
 

@@ -21,6 +21,59 @@ struct Pool {
   float count = 0;
 };
 
+Point2 closestOnPolygon(const std::vector<Point2>& polygon, const Point2& q) {
+  Point2 best = polygon[0];
+  float bestDistance = 1e30f;
+  for (std::size_t i = 0, n = polygon.size(); i < n; ++i) {
+    const Point2 a = polygon[i], ab = polygon[(i + 1) % n] - a;
+    const float t = ab.squaredNorm() > 0 ? std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0f, 1.0f) : 0.0f;
+    const Point2 c = a + t * ab;
+    if ((c - q).squaredNorm() < bestDistance) {
+      bestDistance = (c - q).squaredNorm();
+      best = c;
+    }
+  }
+  return best;
+}
+
+// Moves `moved`'s bridged points that lie inside `other` just outside it; false if a measured
+// point lies inside (then the two are layers of one surface, not neighbours).
+bool pushBridgesOut(Contour& moved, const Contour& other) {
+  for (std::size_t i = 0; i < moved.size(); ++i) {
+    if (!contains(other.points, moved.points[i])) continue;
+    if (!moved.bridged[i]) return false;
+    const Point2 q = closestOnPolygon(other.points, moved.points[i]);
+    const Point2 d = q - moved.points[i];
+    moved.points[i] = q + (d.norm() > 0 ? Point2(d.normalized()) : Point2(0, 0)) * 1.0f;
+  }
+  return true;
+}
+
+// A body's sections are disjoint. Where two loops overlap, either a bridge of one bulged into
+// its neighbour (under an arm, between the thighs) -- its bridged points are moved out -- or a
+// loop lies on a bigger one with measured points: a second layer of the same surface (two
+// heads' points a little apart) closed by bridging, which is dropped.
+void separateOverlaps(std::vector<Contour>& contours) {
+  std::ranges::sort(contours, [](const Contour& a, const Contour& b) { return signedArea(a.points) > signedArea(b.points); });
+  std::vector<Contour> kept;
+  for (Contour& c : contours) {
+    bool layer = false;
+    for (Contour& bigger : kept) {
+      if (!bounds(bigger.points).overlaps(bounds(c.points))) continue;
+      Contour trialSmall = c, trialBig = bigger;
+      if (pushBridgesOut(trialSmall, bigger) && pushBridgesOut(trialBig, trialSmall)) {
+        c = std::move(trialSmall);
+        bigger = std::move(trialBig);
+      } else {
+        layer = true;
+        break;
+      }
+    }
+    if (!layer) kept.push_back(std::move(c));
+  }
+  contours = std::move(kept);
+}
+
 class CloudSections final : public SurfaceSections {
  public:
   CloudSections(const PointCloud& cloud, const CloudSectionOptions& options) : options_(options) {
@@ -127,6 +180,7 @@ class CloudSections final : public SurfaceSections {
       }
     }
     std::vector<Contour> contours = traceZeroContours(grid, options_.minContourAreaMm2, options_.maxBridgeMm);
+    separateOverlaps(contours);
     if (std::isfinite(reach)) {
       std::erase_if(contours, [&](const Contour& c) { return distanceToPolygon(c.points, Point2(0, 0)) > reach && !contains(c.points, Point2(0, 0)); });
     }

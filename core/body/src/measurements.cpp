@@ -230,7 +230,7 @@ class Measurer {
     if (axisSpan) {
       const float s = 0.5f * (axisSpan->first + axisSpan->second);
       const PlaneGirth reference = girthInPlane(surface_, SectionPlane::through(chain.at(s), chain.axis(s, 0.5f * (axisSpan->second - axisSpan->first))), limbReach);
-      if (reference.found) minimumTape = 0.6f * reference.tape;
+      if (reference.found) minimumTape = 0.75f * reference.tape;
     }
     std::optional<Girth> best;
     for (float s = std::min(from, to); s <= std::max(from, to) + 1e-3f; s += stack_.spacing) {
@@ -249,12 +249,17 @@ class Measurer {
   }
 
   Status ankleGirth(Measurements& m, std::string name, BodyPart part, const Chain& leg, float low, float high) const {
+    // A section much thinner than the shin's just above is a piece of one, not the ankle.
+    float shin = 0;
+    for (const ContourRef& r : leg.refs)
+      if (stack_.slices[r.slice].y <= high) shin = tapeLength(contourOf(r).points);
     std::optional<Girth> best;
     for (const ContourRef& r : leg.refs) {
       const float y = stack_.slices[r.slice].y;
       if (y < low || y > high) continue;
       const Contour& c = contourOf(r);
       const float tape = tapeLength(c.points);
+      if (tape < 0.7f * shin) continue;
       if (!best || tape < best->value)
         best = Girth{name, tape, perimeter(c.points), part, horizontalToWorld(pointInside(c), y), Eigen::Vector3f::UnitY(), c.bridgedFraction()};
     }

@@ -117,6 +117,16 @@ PointCloud vertexCloud(const TriangleMesh& mesh, const Vector3f& offset, Keep ke
   return cloud;
 }
 
+// Section options for a cloud of a mesh's vertices, about 12 mm apart: the slab and kernel widened
+// to match (the defaults suit a scan's ~2 mm), and coarse sections, so that it is quick to slice.
+CloudSectionOptions sparseCloud() {
+  CloudSectionOptions options;
+  options.cellMm = 3;
+  options.slabMm = 10;
+  options.kernelMm = 15;
+  return options;
+}
+
 // Points sampled on the mesh's triangles, `density` per mm^2 (deterministically), with the
 // normals interpolated from the vertices': a dense cloud as a scan would give, without gaps.
 PointCloud sampledCloud(const TriangleMesh& mesh, float density, const Vector3f& offset = {0, 0, 0}) {
@@ -314,9 +324,8 @@ TEST(SegmentBody, DenseCloudLiftedOffTheFloorDoesNotReachIt) {
 
 TEST(SegmentBody, CloudAboveTheFloorDoesNotReachIt) {
   const TriangleMesh& mesh = body("mh_male_average").mesh;
-  auto surface = cloudSections(vertexCloud(mesh, {0, 500, 0}, [](const Vector3f&) { return true; }));
+  auto surface = cloudSections(vertexCloud(mesh, {0, 500, 0}, [](const Vector3f&) { return true; }), sparseCloud());
   ASSERT_TRUE(surface) << surface.error().message;
-  // Coarse sections: a cloud this sparse (a vertex every ~12 mm) is slow to slice.
   auto s = segmentBody(sliceBody(**surface, 20), **surface);
   ASSERT_FALSE(s);
   EXPECT_EQ(s.error().code, ErrorCode::InvalidInput);
@@ -326,9 +335,8 @@ TEST(SegmentBody, CloudAboveTheFloorDoesNotReachIt) {
 
 TEST(SegmentBody, UpperHalfOfABodyDoesNotReachTheFloor) {
   const TriangleMesh& mesh = body("mh_female_average").mesh;
-  auto surface = cloudSections(vertexCloud(mesh, {0, 0, 0}, [](const Vector3f& v) { return v.y() > 900; }));
+  auto surface = cloudSections(vertexCloud(mesh, {0, 0, 0}, [](const Vector3f& v) { return v.y() > 900; }), sparseCloud());
   ASSERT_TRUE(surface) << surface.error().message;
-  // Coarse sections: a cloud this sparse (a vertex every ~12 mm) is slow to slice.
   auto s = segmentBody(sliceBody(**surface, 20), **surface);
   ASSERT_FALSE(s);
   EXPECT_NE(s.error().message.find("does not reach the floor"), std::string::npos) << s.error().message;
