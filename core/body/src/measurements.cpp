@@ -89,8 +89,8 @@ class Measurer {
     Measurements m;
     m.stature = height_;
     const Chain trunk = chainOf(seg_.trunk);
-    const std::array<Chain, 2> arms{chainOf(seg_.arms[Left]), chainOf(seg_.arms[Right])};
-    const std::array<Chain, 2> legs{chainOf(seg_.legs[Left]), chainOf(seg_.legs[Right])};
+    const std::array<Chain, 2> arms{chainOf(seg_.arms[Left], true), chainOf(seg_.arms[Right], true)};
+    const std::array<Chain, 2> legs{chainOf(seg_.legs[Left], true), chainOf(seg_.legs[Right], true)};
 
     // Torso girths: extremes of the trunk's horizontal sections in their feature regions.
     const float armpit = std::min(seg_.armpitY[Left], seg_.armpitY[Right]);
@@ -153,18 +153,11 @@ class Measurer {
     for (Side side : {Left, Right}) {
       const Girth* wrist = m.girth(fmt::format("{}_wrist", sideName[side]));
       const Chain& arm = arms[side];
-      // Shoulder point to the top of the arm's skeleton, then down it to the wrist.
-      std::vector<Eigen::Vector3f> path{shoulders[side]};
-      float length = 0;
-      const float wristAlong = alongNearest(arm, wrist->point);
-      for (std::size_t i = arm.centres.size(); i-- > 0;) {
-        if (arm.along[i] < wristAlong) break;
-        length += (arm.centres[i] - path.back()).norm();
-        path.push_back(arm.centres[i]);
-      }
-      length += (wrist->point - path.back()).norm();
-      path.push_back(wrist->point);
-      m.lengths.push_back({fmt::format("{}_arm_length", sideName[side]), length, std::move(path)});
+      // Shoulder point to the top of the arm's skeleton (level with the armpit), then straight to
+      // the wrist: the arm hangs straight in the scanning pose.
+      const Eigen::Vector3f top = arm.centres.back();
+      const float length = (top - shoulders[side]).norm() + (wrist->point - top).norm();
+      m.lengths.push_back({fmt::format("{}_arm_length", sideName[side]), length, {shoulders[side], top, wrist->point}});
     }
 
     // Landmarks (thesis table 3).
@@ -197,7 +190,10 @@ class Measurer {
  private:
   const Contour& contourOf(const ContourRef& r) const { return stack_.slices[r.slice].contours[r.contour]; }
 
-  Chain chainOf(const std::vector<ContourRef>& refs) const {
+  // The trunk's distance runs along its centroids. A limb's runs along its axis (the centroids'
+  // principal direction): in the hand, the biggest section per slice jumps between fingers, and
+  // a path through those centroids would zig-zag and put the wrist too far up the arm.
+  Chain chainOf(const std::vector<ContourRef>& refs, bool limb = false) const {
     Chain chain;
     for (const ContourRef& r : refs) {
       const Eigen::Vector3f c = horizontalToWorld(areaCentroid(contourOf(r).points), stack_.slices[r.slice].y);
@@ -205,7 +201,22 @@ class Measurer {
       chain.centres.push_back(c);
       chain.refs.push_back(r);
     }
-    return chain;
+    if (!limb || chain.centres.size() < 3) return chain;
+    Eigen::Vector3f axis = chain.axis(0.5f * chain.length(), chain.length());
+    if (axis.dot(chain.centres.back() - chain.centres.front()) < 0) axis = -axis;
+    std::vector<std::size_t> order(chain.centres.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    const Eigen::Vector3f origin = chain.centres.front();
+    auto projection = [&](std::size_t i) { return axis.dot(chain.centres[i] - origin); };
+    std::ranges::stable_sort(order, {}, projection);
+    Chain sorted;
+    const float base = projection(order.front());
+    for (std::size_t i : order) {
+      sorted.centres.push_back(chain.centres[i]);
+      sorted.refs.push_back(chain.refs[i]);
+      sorted.along.push_back(projection(i) - base);
+    }
+    return sorted;
   }
 
   static float alongAtHeight(const Chain& chain, float y) {
@@ -213,12 +224,7 @@ class Measurer {
       if (chain.centres[i].y() >= y) return chain.along[i];
     return chain.length();
   }
-  static float alongNearest(const Chain& chain, const Eigen::Vector3f& p) {
-    std::size_t best = 0;
-    for (std::size_t i = 0; i < chain.centres.size(); ++i)
-      if ((chain.centres[i] - p).squaredNorm() < (chain.centres[best] - p).squaredNorm()) best = i;
-    return chain.along[best];
-  }
+
 
   // `axisFrom`..`axisTo` (along the chain) is where the limb's axis is read: a hand's fingers or a
   // foot would tilt an axis read at the wrist or the ankle itself.
@@ -230,7 +236,7 @@ class Measurer {
     if (axisSpan) {
       const float s = 0.5f * (axisSpan->first + axisSpan->second);
       const PlaneGirth reference = girthInPlane(surface_, SectionPlane::through(chain.at(s), chain.axis(s, 0.5f * (axisSpan->second - axisSpan->first))), limbReach);
-      if (reference.found) minimumTape = 0.75f * reference.tape;
+      if (reference.found) minimumTape = 0.5f * reference.tape;
     }
     std::optional<Girth> best;
     for (float s = std::min(from, to); s <= std::max(from, to) + 1e-3f; s += stack_.spacing) {

@@ -189,7 +189,7 @@ std::vector<Contour> traceZeroContours(const ScalarGrid& grid, float minArea, fl
   for (std::size_t c : open) {
     const std::vector<Point2>& points = chains[c].points;
     const float gap = (points.front() - points.back()).norm();
-    if (gap <= maxBridge && gap < 0.35f * perimeter(points)) successor[c] = predecessor[c] = c;
+    if (gap <= maxBridge && gap < 0.3f * perimeter(points)) successor[c] = predecessor[c] = c;
   }
   for (const Link& link : links) {
     if (successor[link.from] != none || predecessor[link.to] != none) continue;

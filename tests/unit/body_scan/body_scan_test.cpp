@@ -1,13 +1,15 @@
-// The semantic body end to end on scans of known truth: a shipped body synthesised with the test
-// rig at the default noise, processed into a cloud, then built into a semantic body, and its
-// girths compared with the tape girths of the source mesh cut by the very same planes.
+// The semantic body end to end on scans of known truth: a shipped body synthesised at the default
+// noise, processed into a cloud, then built into a semantic body, and its girths compared with
+// the tape girths of the source mesh cut by the very same planes.
 //
-// What holds today (and is asserted): the pipeline segments every shipped body, the woven surface
-// is closed (no boundary edge), the inseam agrees with the source's, and the waist and hip girths -- the large torso girths away from the arms -- are
-// within ISO 20685-1's 9 mm. What does not yet (issue 4, open): the chest and thigh girths, whose
-// sections bridge the unseen armpit and inner-thigh surfaces, and the small girths at this rig's
-// 4 mm pixel pitch; and a woven surface that is a single oriented 2-manifold, which it is not yet
-// from a scan. The girths are printed, so a change that improves them shows.
+// Two rigs: the quarter-resolution test rig (4 mm pixel pitch, fast) and the half-resolution one
+// (2 mm, about the station's point spacing after fusion). What holds today, and is asserted: the
+// pipeline segments the bodies, the woven surface is closed (no boundary edge), the inseam agrees
+// with the source's, the waist and hip are within ISO 20685-1's 9 mm on both rigs, and on the
+// half rig the neck and ankles are within its 4 mm. What does not yet (issue 4, open): chest,
+// thigh and upper arm, whose sections bridge the unseen armpit and inner thigh; wrists on the
+// quarter rig; stature under dark hair; one oriented 2-manifold from a scan. Every girth's error
+// is printed, so a change that improves them shows.
 
 #include <gtest/gtest.h>
 
@@ -30,10 +32,16 @@ struct ScannedBody {
   SemanticBody body;
 };
 
-ScannedBody scanAndBuild(const std::string& name) {
+struct ScanCase {
+  std::string body;
+  std::string rig;
+};
+
+ScannedBody scanAndBuild(const ScanCase& scan) {
   ScannedBody out;
+  const std::string& name = scan.body;
   out.source = readObj(kSource / "tests/data/bodies" / name / "body.obj").value();
-  const RigDefinition rig = loadRigToml(kSource / "config/rigs/tc2-12-test.toml").value();
+  const RigDefinition rig = loadRigToml(kSource / "config/rigs" / (scan.rig + ".toml")).value();
   auto scene = SynthScene::create(out.source, 700).value();
   auto captures = test::synthesiseCaptures(rig, scene, SynthOptions{}).value();
   ScanProcessor processor(rig);
@@ -45,7 +53,7 @@ ScannedBody scanAndBuild(const std::string& name) {
   return out;
 }
 
-class BodyFromScan : public testing::TestWithParam<std::string> {};
+class BodyFromScan : public testing::TestWithParam<ScanCase> {};
 
 TEST_P(BodyFromScan, TorsoGirthsMatchTheSourceWithinIso20685AndTheSurfaceIsClosed) {
   const ScannedBody scanned = scanAndBuild(GetParam());
@@ -56,10 +64,14 @@ TEST_P(BodyFromScan, TorsoGirthsMatchTheSourceWithinIso20685AndTheSurfaceIsClose
     const PlaneGirth source = girthInPlane(*truth, SectionPlane::through(g.point, g.normal), horizontal ? 1e9f : 160);
     ASSERT_TRUE(source.found) << g.name << ": the plane's point is not inside the source's section";
     const float error = g.value - source.tape;
-    std::printf("%s %-16s ours %7.1f  source %7.1f  error %+6.1f mm  bridged %.2f\n", GetParam().c_str(), g.name.c_str(), g.value,
-                source.tape, error, g.bridged);
+    std::printf("%s on %s: %-16s ours %7.1f  source %7.1f  error %+6.1f mm  bridged %.2f\n", GetParam().body.c_str(),
+                GetParam().rig.c_str(), g.name.c_str(), g.value, source.tape, error, g.bridged);
     if (g.name == "waist" || g.name == "hip") {
       EXPECT_LE(std::abs(error), 9.0f) << g.name;
+    }
+    const bool halfRig = GetParam().rig == "tc2-12-half";
+    if (halfRig && (g.name == "neck" || g.name.ends_with("_ankle"))) {
+      EXPECT_LE(std::abs(error), 4.0f) << g.name;
     }
   }
   const MeshTopologyReport topology = analyseTopology(scanned.body.surface.mesh);
@@ -68,10 +80,17 @@ TEST_P(BodyFromScan, TorsoGirthsMatchTheSourceWithinIso20685AndTheSurfaceIsClose
   EXPECT_EQ(topology.boundaryEdges, 0u) << topology.describe();
   // The inseam is read off the legs' merge, which the unseen inner thighs do not move much.
   auto fromMesh = buildSemanticBody(*truth, {}).value();
+  std::printf("%s on %s: stature ours %.1f source %.1f\n", GetParam().body.c_str(), GetParam().rig.c_str(),
+              scanned.body.measurements.stature, fromMesh.measurements.stature);
   EXPECT_NEAR(scanned.body.measurements.length("inseam")->value, fromMesh.measurements.length("inseam")->value, 15.0f);
 }
 
-INSTANTIATE_TEST_SUITE_P(ShippedBodies, BodyFromScan, testing::Values("mh_male_average", "mh_female_average"));
+INSTANTIATE_TEST_SUITE_P(ShippedBodies, BodyFromScan,
+                         testing::Values(ScanCase{"mh_male_average", "tc2-12-test"}, ScanCase{"mh_female_average", "tc2-12-test"},
+                                         ScanCase{"mh_male_average", "tc2-12-half"}, ScanCase{"mh_female_average", "tc2-12-half"}),
+                         [](const testing::TestParamInfo<ScanCase>& param) {
+                           return param.param.body + "_" + (param.param.rig == "tc2-12-half" ? "half" : "quarter");
+                         });
 
 }  // namespace
 }  // namespace scanstation::body
