@@ -1,6 +1,5 @@
 #include "stack_repair.hpp"
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,6 +10,7 @@ namespace scanstation::body {
 namespace {
 
 constexpr float maxSlantMm = 25;
+constexpr double domeHeightRatio = 1.05;
 
 bool overlapsAny(const Contour& c, const std::vector<const Contour*>& set) {
   return std::ranges::any_of(set, [&](const Contour* other) { return contoursOverlap(c, *other); });
@@ -169,59 +169,37 @@ void fillVerticalGaps(SliceStack& stack, std::size_t maxGapSlices) {
   }
 }
 
-float extendOpenTops(SliceStack& stack, float minOpenRadiusMm, float fitMm) {
+float extendOpenTops(SliceStack& stack, float minOpenRadiusMm) {
   float highest = -std::numeric_limits<float>::infinity();
-  const std::size_t fitSlices = std::size_t(std::ceil(fitMm / stack.spacing));
   // Scraps over wide tops first, so that those tops are open.
   std::vector<std::vector<std::uint8_t>> drop(stack.slices.size());
   for (std::size_t k = 0; k < stack.slices.size(); ++k) drop[k].assign(stack.slices[k].contours.size(), 0);
   bool any = false;
-  for (std::size_t k = fitSlices; k + 1 < stack.slices.size(); ++k)
+  for (std::size_t k = 0; k + 1 < stack.slices.size(); ++k)
     for (std::uint32_t c = 0; c < stack.slices[k].contours.size(); ++c) {
       const float area = signedArea(stack.slices[k].contours[c].points);
       if (!drop[k][c] && area >= 3.14159265f * minOpenRadiusMm * minOpenRadiusMm && !stack.linkedAbove(k, c).empty())
         any |= markScrapsAbove(stack, k, c, 0.1f * area, drop);
     }
   if (any) eraseContours(stack, drop);
-  for (std::size_t k = fitSlices; k < stack.slices.size(); ++k) {
+  for (std::size_t k = 0; k < stack.slices.size(); ++k) {
     for (std::uint32_t c = 0; c < stack.slices[k].contours.size(); ++c) {
       if (!stack.linkedAbove(k, c).empty()) continue;
       const Contour top = stack.slices[k].contours[c];
       const float radius = std::sqrt(std::max(0.0f, signedArea(top.points)) / 3.14159265f);
       if (radius < minOpenRadiusMm) continue;
-      // The track below it, one contour per slice (the biggest linked).
-      std::vector<std::pair<float, float>> profile{{stack.slices[k].y, radius * radius}};
-      std::uint32_t at = c;
-      for (std::size_t down = k; down > 0 && profile.size() <= fitSlices; --down) {
-        const auto below = stack.linkedBelow(down, at);
-        if (below.size() != 1) break;
-        at = below[0];
-        const float area = std::max(0.0f, signedArea(stack.slices[down - 1].contours[at].points));
-        profile.emplace_back(stack.slices[down - 1].y, area / 3.14159265f);
-      }
-      if (profile.size() < 4) continue;
-      Eigen::MatrixXd A(profile.size(), 3);
-      Eigen::VectorXd r2(profile.size());
+      // The skull above its widest section is close to a half spheroid whose height is 1.05 times
+      // that section's equivalent radius (1.04 to 1.07 on the shipped heads). A profile fitted to
+      // the visible sections below cannot say where it closes: they are near the widest already.
       const double y0 = stack.slices[k].y;
-      for (std::size_t i = 0; i < profile.size(); ++i) {
-        const double dy = profile[i].first - y0;
-        A.row(Eigen::Index(i)) << 1, dy, dy * dy;
-        r2(Eigen::Index(i)) = profile[i].second;
-      }
-      const Eigen::Vector3d fit = A.colPivHouseholderQr().solve(r2);
-      // Where the fitted r^2 falls to 0 above the top; no closing fit: a straight-sided top.
-      const double a = fit(2), b = fit(1), cc = fit(0);
-      double rise = 0;
-      if (a < 0) rise = (-b - std::sqrt(std::max(0.0, b * b - 4 * a * cc))) / (2 * a);
-      if (!(rise > stack.spacing) || rise > 250) continue;
       const Point2 centre = areaCentroid(top.points);
-      const float topY = float(y0 + rise);
+      const float topY = float(y0 + domeHeightRatio * radius);
       highest = std::max(highest, topY);
       std::uint32_t below = c;
       for (std::size_t up = k + 1;; ++up) {
         const float y = stack.slices[k].y + float(up - k) * stack.spacing;
-        const double dy = y - y0;
-        const double r = std::sqrt(std::max(0.0, cc + b * dy + a * dy * dy));
+        const double dy = (y - y0) / domeHeightRatio;
+        const double r = std::sqrt(std::max(0.0, double(radius) * radius - dy * dy));
         if (y >= topY || r < 3) break;
         if (up >= stack.slices.size()) {
           stack.slices.push_back({y, {}});

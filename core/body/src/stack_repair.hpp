@@ -15,11 +15,10 @@ void fillVerticalGaps(SliceStack& stack, std::size_t maxGapSlices);
 
 // A top whose section is still wide (the data stopped, as on dark hair; a surface closing over
 // would have shrunk to a point) -- with nothing above it, or only scraps a tenth its size, which
-// are dropped -- is continued as a dome: the section's equivalent radius over
-// the last `fitMm` is fitted with r^2 = a + b y + c y^2 (an ellipsoid's profile), and scaled
-// copies of the top section are added up to where the fit reaches zero. Returns the highest
-// such dome top (or -infinity if none was added).
-float extendOpenTops(SliceStack& stack, float minOpenRadiusMm = 30, float fitMm = 60);
+// are dropped -- is closed by a half spheroid on that section: scaled copies of it up to 1.05
+// times its equivalent radius above it, the skull's shape above its widest section. Returns the
+// highest such dome's top (or -infinity if none was added).
+float extendOpenTops(SliceStack& stack, float minOpenRadiusMm = 30);
 
 // Links slices k and k + 1 from their contours' overlaps.
 void relinkSlices(SliceStack& stack, std::size_t k);
