@@ -23,6 +23,8 @@ std::string_view partName(BodyPart part) {
 
 namespace {
 
+constexpr float maxOffAxisMm = 200;
+
 // Horizontal sections are in (u, v) = (z, x).
 float worldX(const Point2& q) { return q.y(); }
 Box2 worldXZ(const Box2& b) { return {{b.min.y(), b.min.x()}, {b.max.y(), b.max.x()}}; }
@@ -94,6 +96,18 @@ class Segmenter {
     // Branches: what is left, grouped by the links between its contours.
     std::vector<std::uint32_t> group = branchGroups(onTrunk, onLegs);
     const float trunkX = worldX(areaCentroid(contourOf(crotchNode).points));
+    // A scan is in the station's frame: the platform's axis is x = z = 0. A subject whose
+    // footprint is centred far off it was partly outside the heads' views (and the volume the
+    // cloud was cropped to).
+    if (surface_.measured()) {
+      const AxisAlignedBox box = surface_.bounds();
+      const float offAxis = std::hypot(0.5f * (box.min.x() + box.max.x()), 0.5f * (box.min.z() + box.max.z()));
+      if (offAxis > maxOffAxisMm)
+        return fail(ErrorCode::InvalidInput,
+                    fmt::format("the subject stands {:.0f} mm from the platform's centre (at most {:.0f}): step onto the "
+                                "footprints in the middle and scan again",
+                                offAxis, maxOffAxisMm));
+    }
     struct Branch {
       float low = 1e9f, high = -1e9f, x = 0, weight = 0;
       bool joinsLeg = false;

@@ -322,6 +322,17 @@ TEST(SegmentBody, DenseCloudLiftedOffTheFloorDoesNotReachIt) {
   EXPECT_NE(s.error().message.find("does not reach the floor"), std::string::npos) << s.error().message;
 }
 
+TEST(SegmentBody, DenseCloudOffThePlatformsCentreIsRefused) {
+  // The same cloud on the platform's axis segments (CloudBody.DenseCloudSegmentsAndMeasuresLikeTheMesh).
+  const TriangleMesh& mesh = body("mh_female_average").mesh;
+  auto surface = cloudSections(sampledCloud(mesh, 0.1f, {320, 0, 0}));
+  ASSERT_TRUE(surface) << surface.error().message;
+  auto s = segmentBody(sliceBody(**surface, 10), **surface);
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("from the platform's centre"), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("320"), std::string::npos) << s.error().message;
+}
+
 TEST(SegmentBody, CloudAboveTheFloorDoesNotReachIt) {
   const TriangleMesh& mesh = body("mh_male_average").mesh;
   auto surface = cloudSections(vertexCloud(mesh, {0, 500, 0}, [](const Vector3f&) { return true; }), sparseCloud());

@@ -193,6 +193,45 @@ TEST_F(Cli, EachBadInputGetsAOneLineReason) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST_F(Cli, BodyFromAMeshWritesItsThreeDocuments) {
+  const fs::path out = root_ / "body-from-mesh";
+  const CommandResult r = run("body " + (kSource / "tests/data/bodies/mh_female_average/body.obj").string() + " --from-mesh --out " +
+                              out.string() + " --sector torso=12 --tolerance arms=0.1");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("stature 1605."), std::string::npos) << r.output;
+  for (const char* file : {"body.ply", "semantic.json", "measurements.json"}) EXPECT_TRUE(fs::exists(out / file)) << file;
+  const auto semantic = readFile(out / "semantic.json");
+  ASSERT_TRUE(semantic);
+  EXPECT_NE(semantic->find("\"sector_degrees\": 12.0"), std::string::npos) << "the LOD used is recorded";
+}
+
+TEST_F(Cli, BodyFromAScanOfTheSyntheticBooth) {
+  const fs::path processed = root_ / "processed-for-body";
+  ASSERT_EQ(run("process " + synthesised_.string() + " --out " + processed.string()).exitCode, 0);
+  const fs::path out = root_ / "body-from-scan";
+  const CommandResult r = run("body " + (processed / "cloud.ply").string() + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const auto measurements = readFile(out / "measurements.json");
+  ASSERT_TRUE(measurements);
+  EXPECT_NE(measurements->find("\"format\": \"scanstation-measurements\""), std::string::npos);
+  EXPECT_NE(measurements->find("\"left_ankle\""), std::string::npos);
+}
+
+TEST_F(Cli, BodyRefusesBadInputInOneLine) {
+  const std::string mesh = (kSource / "tests/data/bodies/mh_male_average/body.obj").string();
+  expectOneLineFailure(run("body " + mesh + " --out " + (root_ / "b1").string()), "body", "--from-mesh");
+  expectOneLineFailure(run("body " + mesh + " --from-mesh --out " + (root_ / "b2").string() + " --sector tail=3"), "body",
+                       "'tail' is not a part");
+  expectOneLineFailure(run("body " + mesh + " --from-mesh --out " + (root_ / "b3").string() + " --sector torso=120"), "body",
+                       "out of range");
+  expectOneLineFailure(run("body " + (kSource / "tests/data/malformed/obj").string() + "/missing.obj --from-mesh --out " +
+                           (root_ / "b4").string()),
+                       "body", "missing.obj");
+  fs::create_directories(root_ / "b5");
+  expectOneLineFailure(run("body " + mesh + " --from-mesh --out " + (root_ / "b5").string()), "body", "b5");
+  EXPECT_FALSE(fs::exists(root_ / "b1"));
+}
+
 TEST_F(Cli, UsageErrorsExitNonZero) {
   EXPECT_NE(run("").exitCode, 0);
   EXPECT_NE(run("synth --rig x.toml").exitCode, 0);
