@@ -1,5 +1,7 @@
 #include "scanstation/body/body_surface.hpp"
 
+#include "scanstation/common/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -90,7 +92,7 @@ void tileLoops(const Loop& lower, const Loop& upper, float rise, bool branching,
       for (int k = 0; k < 3; ++k) longest = std::max(longest, (vertices[t[std::size_t(k)]] - vertices[t[std::size_t((k + 1) % 3)]]).norm());
     branching = longest > 2 * (edge + rise);
   }
-  const std::size_t starts = branching ? std::min<std::size_t>(12, lower.ids.size()) : 1;
+  const std::size_t starts = branching ? std::min<std::size_t>(8, lower.ids.size()) : 1;
   for (std::size_t s = 1; s < starts; ++s) {
     const float cost = tileFrom(lower, s * lower.ids.size() / starts, upper, rise, strip);
     if (cost < bestCost) {
@@ -170,21 +172,35 @@ Contour withoutNotches(const Contour& contour, float width = 4.0f, float depth =
 
 class SurfaceBuilder {
  public:
-  SurfaceBuilder(const SliceStack& stack, const Segmentation& seg, const LevelOfDetail& lod)
-      : stack_(stack), seg_(seg), lod_(lod) {}
+  SurfaceBuilder(const SliceStack& stack, const Segmentation& seg, const LevelOfDetail& lod, unsigned threads)
+      : stack_(stack), seg_(seg), lod_(lod), threads_(threads) {}
 
   Result<BodySurface> run() {
     splitX_ = {lateralEdge(Left), lateralEdge(Right)};
     const std::size_t slices = stack_.slices.size();
+    // Sampling and weaving are per slice and per pair of slices, on all cores; vertices are
+    // numbered in slice order afterwards, so the mesh is the same on any number of threads.
     rings_.resize(slices);
-    for (std::size_t k = 0; k < slices; ++k) {
+    (void)parallelFor(slices, threads_, [&](std::size_t k) -> Status {
       rings_[k].resize(stack_.slices[k].contours.size());
       for (std::uint32_t c = 0; c < stack_.slices[k].contours.size(); ++c)
-        if (linked(k, c)) rings_[k][c] = makeRing(k, c);
-    }
+        if (linked(k, c)) rings_[k][c] = sampleRing(k, c);
+      return {};
+    });
+    for (std::size_t k = 0; k < slices; ++k)
+      for (std::uint32_t c = 0; c < rings_[k].size(); ++c) numberRing(k, c);
+    std::vector<std::vector<Triangle>> strips(slices);
+    std::vector<std::vector<Quad>> stripQuads(slices);
+    (void)parallelFor(slices > 0 ? slices - 1 : 0, threads_, [&](std::size_t k) -> Status {
+      weave(k, strips[k], stripQuads[k]);
+      return {};
+    });
     std::vector<Triangle> triangles;
     std::vector<Quad> quads;
-    for (std::size_t k = 0; k + 1 < slices; ++k) weave(k, triangles, quads);
+    for (std::size_t k = 0; k < slices; ++k) {
+      triangles.insert(triangles.end(), strips[k].begin(), strips[k].end());
+      quads.insert(quads.end(), stripQuads[k].begin(), stripQuads[k].end());
+    }
     // Two contours that branch apart and join again at the next slice are joined there twice,
     // facing up and facing down, by the same quad: the pair cancels, leaving the contours one
     // loop both ways.
@@ -239,7 +255,8 @@ class SurfaceBuilder {
     return contourPart;
   }
 
-  Loop makeRing(std::size_t k, std::uint32_t c) {
+  // The ring's kept points (ids are given by numberRing).
+  Loop sampleRing(std::size_t k, std::uint32_t c) const {
     const Contour contour = withoutNotches(stack_.slices[k].contours[c]);
     const BodyPart part = seg_.parts[k][c];
     // Shoulder sections: split where the armpits' vertical lines cross them (three centroids).
@@ -250,17 +267,20 @@ class SurfaceBuilder {
         if (a != b) splits.push_back(i);
       }
     }
-    const std::vector<std::uint32_t> kept = sampleContour(contour, lod_[part], lod_.maxDeviationMm, splits);
     Loop ring;
+    for (std::uint32_t i : sampleContour(contour, lod_[part], lod_.maxDeviationMm, splits)) ring.points.push_back(contour.points[i]);
+    return ring;
+  }
+
+  void numberRing(std::size_t k, std::uint32_t c) {
+    Loop& ring = rings_[k][c];
+    const BodyPart part = seg_.parts[k][c];
     const float y = stack_.slices[k].y;
-    for (std::uint32_t i : kept) {
-      const Point2& q = contour.points[i];
+    for (const Point2& q : ring.points) {
       ring.ids.push_back(std::uint32_t(surface_.mesh.vertices.size()));
-      ring.points.push_back(q);
       surface_.mesh.vertices.emplace_back(q.y(), y, q.x());
       surface_.vertexParts.push_back(vertexPart(part, q));
     }
-    return ring;
   }
 
   // A flat join between two contours of one slice (see composite).
@@ -372,6 +392,7 @@ class SurfaceBuilder {
   const SliceStack& stack_;
   const Segmentation& seg_;
   const LevelOfDetail& lod_;
+  unsigned threads_;
   std::array<float, 2> splitX_{};
   std::vector<std::vector<Loop>> rings_;
   BodySurface surface_;
@@ -379,9 +400,10 @@ class SurfaceBuilder {
 
 }  // namespace
 
-Result<BodySurface> buildBodySurface(const SliceStack& stack, const Segmentation& segmentation, const LevelOfDetail& lod) {
+Result<BodySurface> buildBodySurface(const SliceStack& stack, const Segmentation& segmentation, const LevelOfDetail& lod,
+                                     unsigned threads) {
   if (Status valid = lod.validate(); !valid) return fail(valid.error());
-  return SurfaceBuilder(stack, segmentation, lod).run();
+  return SurfaceBuilder(stack, segmentation, lod, threads).run();
 }
 
 }  // namespace scanstation::body

@@ -45,7 +45,7 @@ Result<SemanticBody> buildSemanticBody(const SurfaceSections& surface, const Bod
   body.measurements = std::move(*measurements);
   body.times.measureMs = msSince(step);
   step = Clock::now();
-  auto mesh = buildBodySurface(body.stack, body.segmentation, options.lod);
+  auto mesh = buildBodySurface(body.stack, body.segmentation, options.lod, options.threads);
   if (!mesh) return fail(mesh.error());
   body.surface = std::move(*mesh);
   body.times.surfaceMs = msSince(step);

@@ -23,6 +23,8 @@ struct BodySurface {
   std::vector<BodyPart> vertexParts;
 };
 
-Result<BodySurface> buildBodySurface(const SliceStack& stack, const Segmentation& segmentation, const LevelOfDetail& lod);
+// threads 0: one per core; the result is the same on any number.
+Result<BodySurface> buildBodySurface(const SliceStack& stack, const Segmentation& segmentation, const LevelOfDetail& lod,
+                                     unsigned threads = 0);
 
 }  // namespace scanstation::body
