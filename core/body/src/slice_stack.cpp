@@ -40,6 +40,7 @@ namespace {
 
 constexpr float shortBranchMm = 20;
 constexpr float maxScrapAreaMm2 = 300;
+constexpr float maxBridgedFraction = 0.5f;
 constexpr float maxVerticalGapMm = 200;  // a dark band of clothing is about 0.08 H
 
 // Short minor branches are dropped: tracks of at most `maxSlices` contours that end, or leave
@@ -96,6 +97,10 @@ SliceStack sliceBody(const SurfaceSections& surface, float spacing, unsigned thr
   std::vector<float> heights;
   for (float y = bottom; y < box.max.y(); y += spacing) heights.push_back(y);
   std::vector<std::vector<Contour>> sections = surface.horizontalSections(heights, threads);
+  // A scan's section that is mostly bridge is a guess, not a measurement (the edge of a dark
+  // band, partly decoded hair): the gap it sits in is filled from the sections either side.
+  for (auto& contours : sections)
+    std::erase_if(contours, [](const Contour& c) { return c.bridgedFraction() > maxBridgedFraction; });
   for (std::size_t k = 0; k < heights.size(); ++k) stack.slices.push_back({heights[k], std::move(sections[k])});
   stack.links.resize(stack.slices.empty() ? 0 : stack.slices.size() - 1);
   for (std::size_t k = 0; k + 1 < stack.slices.size(); ++k) relinkSlices(stack, k);
