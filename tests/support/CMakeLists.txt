@@ -1,6 +1,6 @@
-# Helpers shared by the unit tests: a small, valid recording of the test rig, temp folders and an
-# assertion on error values.
-add_library(scanstation_test_support STATIC test_recording.cpp)
+# Helpers shared by the unit tests: a small, valid recording of the test rig, temp folders, an
+# assertion on error values, and closed meshes of known shape.
+add_library(scanstation_test_support STATIC test_recording.cpp test_meshes.cpp)
 target_include_directories(scanstation_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scanstation_test_support PUBLIC scanstation::io GTest::gtest PRIVATE scanstation_warnings)
 # The repository root, for config/rigs/tc2-12-test.toml.
