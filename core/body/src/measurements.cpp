@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
-#include <functional>
+#include <limits>
 #include <optional>
 
 namespace scanstation::body {
@@ -44,6 +44,20 @@ std::optional<std::size_t> containing(const std::vector<Contour>& contours, cons
 }
 
 Eigen::Vector3f horizontalToWorld(const Point2& q, float y) { return {q.y(), y, q.x()}; }
+
+// The midpoint of the closest pair of points of two contours: the middle of the gap between them.
+Point2 midpointBetween(const Contour& a, const Contour& b) {
+  Point2 pa = a.points[0], pb = b.points[0];
+  float best = std::numeric_limits<float>::infinity();
+  for (const Point2& p : a.points)
+    for (const Point2& q : b.points)
+      if ((p - q).squaredNorm() < best) {
+        best = (p - q).squaredNorm();
+        pa = p;
+        pb = q;
+      }
+  return 0.5f * (pa + pb);
+}
 
 // A limb's or the trunk's skeleton: its section centroids and the distance along them.
 struct Chain {
@@ -94,30 +108,11 @@ class Measurer {
 
     // Torso girths: extremes of the trunk's horizontal sections in their feature regions.
     const float armpit = std::min(seg_.armpitY[Left], seg_.armpitY[Right]);
-    auto trunkGirth = [&](const char* name, BodyPart part, float low, float high, bool largest) -> Status {
-      std::optional<ContourRef> best;
-      float bestTape = largest ? -1.0f : 1e30f;
-      for (const ContourRef& r : seg_.trunk) {
-        const float y = stack_.slices[r.slice].y;
-        if (y < low || y > high) continue;
-        const float tape = tapeLength(contourOf(r).points);
-        if (largest ? tape > bestTape : tape < bestTape) {
-          bestTape = tape;
-          best = r;
-        }
-      }
-      if (!best) return fail(ErrorCode::InvalidInput, fmt::format("no {} section found between {:.0f} and {:.0f} mm", name, low, high));
-      const Contour& c = contourOf(*best);
-      const float y = stack_.slices[best->slice].y;
-      m.girths.push_back({name, bestTape, perimeter(c.points), part, horizontalToWorld(pointInside(c), y),
-                          Eigen::Vector3f::UnitY(), c.bridgedFraction()});
-      return {};
-    };
     const float floor = seg_.floorY, H = height_;
-    if (Status s = trunkGirth("neck", BodyPart::Head, seg_.neckY, seg_.neckY, false); !s) return fail(s.error());
-    if (Status s = trunkGirth("chest", BodyPart::Torso, armpit - 0.09f * H, armpit - stack_.spacing, true); !s) return fail(s.error());
-    if (Status s = trunkGirth("waist", BodyPart::Torso, seg_.crotchY + 0.1f * H, armpit - 0.1f * H, false); !s) return fail(s.error());
-    if (Status s = trunkGirth("hip", BodyPart::Torso, seg_.crotchY + stack_.spacing, seg_.crotchY + 0.12f * H, true); !s) return fail(s.error());
+    if (Status s = horizontalGirth(m, "neck", BodyPart::Head, seg_.trunk, seg_.neckY, seg_.neckY, false); !s) return fail(s.error());
+    if (Status s = horizontalGirth(m, "chest", BodyPart::Torso, seg_.trunk, armpit - 0.09f * H, armpit - stack_.spacing, true); !s) return fail(s.error());
+    if (Status s = horizontalGirth(m, "waist", BodyPart::Torso, seg_.trunk, seg_.crotchY + 0.1f * H, armpit - 0.1f * H, false); !s) return fail(s.error());
+    if (Status s = horizontalGirth(m, "hip", BodyPart::Torso, seg_.trunk, seg_.crotchY + stack_.spacing, seg_.crotchY + 0.12f * H, true); !s) return fail(s.error());
 
     // Limb girths, on planes across the limb's skeleton.
     const char* sideName[2] = {"left", "right"};
@@ -254,19 +249,18 @@ class Measurer {
     return {};
   }
 
-  Status ankleGirth(Measurements& m, std::string name, BodyPart part, const Chain& leg, float low, float high) const {
-    // A section much thinner than the shin's just above is a piece of one, not the ankle.
-    float shin = 0;
-    for (const ContourRef& r : leg.refs)
-      if (stack_.slices[r.slice].y <= high) shin = tapeLength(contourOf(r).points);
+  // The largest (or smallest) horizontal section of `refs` between two heights, ignoring those
+  // with a tape under `minimumTape`.
+  Status horizontalGirth(Measurements& m, std::string name, BodyPart part, const std::vector<ContourRef>& refs, float low,
+                         float high, bool largest, float minimumTape = 0) const {
     std::optional<Girth> best;
-    for (const ContourRef& r : leg.refs) {
+    for (const ContourRef& r : refs) {
       const float y = stack_.slices[r.slice].y;
       if (y < low || y > high) continue;
       const Contour& c = contourOf(r);
       const float tape = tapeLength(c.points);
-      if (tape < 0.7f * shin) continue;
-      if (!best || tape < best->value)
+      if (tape < minimumTape) continue;
+      if (!best || (largest ? tape > best->value : tape < best->value))
         best = Girth{name, tape, perimeter(c.points), part, horizontalToWorld(pointInside(c), y), Eigen::Vector3f::UnitY(), c.bridgedFraction()};
     }
     if (!best) return fail(ErrorCode::InvalidInput, fmt::format("no {} section found between {:.0f} and {:.0f} mm", name, low, high));
@@ -274,42 +268,29 @@ class Measurer {
     return {};
   }
 
-  // The top of the gap between the legs.
-  Eigen::Vector3f crotchPoint() const {
-    const ContourRef& l = seg_.legs[Left].back();
-    const ContourRef& r = seg_.legs[Right].back();
-    const Contour& a = contourOf(l);
-    const Contour& b = contourOf(r);
-    Point2 pa = a.points[0], pb = b.points[0];
-    float best = 1e30f;
-    for (const Point2& p : a.points)
-      for (const Point2& q : b.points)
-        if ((p - q).squaredNorm() < best) {
-          best = (p - q).squaredNorm();
-          pa = p;
-          pb = q;
-        }
-    return horizontalToWorld(0.5f * (pa + pb), seg_.crotchY);
+  // The ankle: the smallest horizontal leg section above the foot. One much thinner than the
+  // shin's just above is a piece of one, not the ankle.
+  Status ankleGirth(Measurements& m, std::string name, BodyPart part, const Chain& leg, float low, float high) const {
+    float shin = 0;
+    for (const ContourRef& r : leg.refs)
+      if (stack_.slices[r.slice].y <= high) shin = tapeLength(contourOf(r).points);
+    return horizontalGirth(m, std::move(name), part, leg.refs, low, high, false, 0.7f * shin);
   }
 
+  // The top of the gap between the legs.
+  Eigen::Vector3f crotchPoint() const {
+    const Point2 gap = midpointBetween(contourOf(seg_.legs[Left].back()), contourOf(seg_.legs[Right].back()));
+    return horizontalToWorld(gap, seg_.crotchY);
+  }
+
+  // The top of the gap between an arm and the torso.
   Eigen::Vector3f armpitPoint(Side side) const {
     const ContourRef& top = seg_.arms[side].back();
     const Contour& arm = contourOf(top);
-    const ContourRef* trunk = nullptr;
+    Point2 gap = arm.points[0];
     for (const ContourRef& r : seg_.trunk)
-      if (r.slice == top.slice) trunk = &r;
-    Point2 pa = arm.points[0], pb = pa;
-    if (trunk) {
-      float best = 1e30f;
-      for (const Point2& p : arm.points)
-        for (const Point2& q : contourOf(*trunk).points)
-          if ((p - q).squaredNorm() < best) {
-            best = (p - q).squaredNorm();
-            pa = p;
-            pb = q;
-          }
-    }
-    return horizontalToWorld(0.5f * (pa + pb), seg_.armpitY[side]);
+      if (r.slice == top.slice) gap = midpointBetween(arm, contourOf(r));
+    return horizontalToWorld(gap, seg_.armpitY[side]);
   }
 
   // Front-most (or back-most) point of the trunk on one side between two heights.
