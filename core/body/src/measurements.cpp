@@ -110,7 +110,9 @@ class Measurer {
     const float armpit = std::min(seg_.armpitY[Left], seg_.armpitY[Right]);
     const float floor = seg_.floorY, H = height_;
     if (Status s = horizontalGirth(m, "neck", BodyPart::Head, seg_.trunk, seg_.neckY, seg_.neckY, false); !s) return fail(s.error());
-    if (Status s = horizontalGirth(m, "chest", BodyPart::Torso, seg_.trunk, armpit - 0.09f * H, armpit - stack_.spacing, true); !s) return fail(s.error());
+    // The chest: the largest girth under the armpits, with the tape a hand's breadth (0.02 H) below
+    // the armpit's top, where neither a scan's unseen armpit nor the arm's joining moves it.
+    if (Status s = horizontalGirth(m, "chest", BodyPart::Torso, seg_.trunk, armpit - 0.09f * H, armpit - 0.02f * H, true); !s) return fail(s.error());
     if (Status s = horizontalGirth(m, "waist", BodyPart::Torso, seg_.trunk, seg_.crotchY + 0.1f * H, armpit - 0.1f * H, false); !s) return fail(s.error());
     if (Status s = horizontalGirth(m, "hip", BodyPart::Torso, seg_.trunk, seg_.crotchY + stack_.spacing, seg_.crotchY + 0.12f * H, true); !s) return fail(s.error());
 
@@ -233,16 +235,23 @@ class Measurer {
       const PlaneGirth reference = girthInPlane(surface_, SectionPlane::through(chain.at(s), chain.axis(s, 0.5f * (axisSpan->second - axisSpan->first))), limbReach);
       if (reference.found) minimumTape = 0.5f * reference.tape;
     }
-    std::optional<Girth> best;
+    std::vector<Girth> sections;  // along the limb, every spacing
     for (float s = std::min(from, to); s <= std::max(from, to) + 1e-3f; s += stack_.spacing) {
       const Eigen::Vector3f axis = axisSpan ? chain.axis(0.5f * (axisSpan->first + axisSpan->second),
                                                          0.5f * (axisSpan->second - axisSpan->first))
                                             : chain.axis(s, 0.03f * height_);
       const SectionPlane plane = SectionPlane::through(chain.at(s), axis);
       const PlaneGirth g = girthInPlane(surface_, plane, limbReach);
-      if (!g.found || g.tape < minimumTape) continue;
-      if (!best || (largest ? g.tape > best->value : g.tape < best->value))
-        best = Girth{name, g.tape, g.contour, part, plane.origin, plane.normal, g.bridged};
+      if (g.found && g.tape >= minimumTape) sections.push_back(Girth{name, g.tape, g.contour, part, plane.origin, plane.normal, g.bridged});
+    }
+    // The extreme of the running median of three: one section cut short by missing data (or
+    // swollen by a bad bridge) is not the limb's girth; the section reported is the median one.
+    std::optional<Girth> best;
+    for (std::size_t i = 0; i < sections.size(); ++i) {
+      std::array<const Girth*, 3> window{&sections[i == 0 ? i : i - 1], &sections[i], &sections[std::min(i + 1, sections.size() - 1)]};
+      std::ranges::sort(window, {}, &Girth::value);
+      const Girth& median = *window[1];
+      if (!best || (largest ? median.value > best->value : median.value < best->value)) best = median;
     }
     if (!best) return fail(ErrorCode::InvalidInput, fmt::format("no section across the limb found for the {} girth", name));
     m.girths.push_back(*best);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Dense>
+
 #include "zero_contours.hpp"
 
 namespace scanstation::body {
@@ -11,6 +13,7 @@ namespace {
 
 constexpr float maxSlantMm = 25;
 constexpr double domeHeightRatio = 1.05;
+constexpr std::size_t closingTrendSlices = 5;  // the top sections a closing crown is fitted to
 
 bool overlapsAny(const Contour& c, const std::vector<const Contour*>& set) {
   return std::ranges::any_of(set, [&](const Contour* other) { return contoursOverlap(c, *other); });
@@ -169,6 +172,40 @@ void fillVerticalGaps(SliceStack& stack, std::size_t maxGapSlices) {
   }
 }
 
+// How high the dome over an open top section (slice k, contour c, equivalent radius r) rises.
+// The skull above its widest section is close to a half spheroid whose height is 1.05 times that
+// section's equivalent radius (1.04 to 1.07 on the shipped heads): that is the dome over a top
+// that stopped wide open (dark hair). A top that was already closing (the crown's last few mm,
+// seen too obliquely) ends where its sections would shrink to nothing: their squared radius is
+// quadratic in height on a spheroid, fitted to the sections below and followed up to zero.
+double domeHeight(const SliceStack& stack, std::size_t k, std::uint32_t c, float radius) {
+  const double openDome = domeHeightRatio * radius;
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  std::uint32_t contour = c;
+  std::size_t fitted = 0;
+  double widest = 0;
+  for (std::size_t slice = k;; --slice) {
+    const double t = stack.slices[slice].y - stack.slices[k].y;
+    const double r2 = std::max(0.0f, signedArea(stack.slices[slice].contours[contour].points)) / 3.14159265;
+    const Eigen::Vector3d basis(1, t, t * t);
+    normal += basis * basis.transpose();
+    rhs += basis * r2;
+    widest = std::max(widest, r2);
+    if (++fitted == closingTrendSlices || slice == 0) break;
+    const auto below = stack.linkedBelow(slice, contour);
+    if (below.size() != 1) break;
+    contour = below[0];
+  }
+  // Closing: the top has shrunk well below the sections under it (to under 0.84 of their radius).
+  if (fitted < closingTrendSlices || double(radius) * radius > 0.7 * widest) return openDome;
+  const Eigen::Vector3d q = normal.ldlt().solve(rhs);  // r^2 = q0 + q1 t + q2 t^2
+  if (q[1] >= 0) return openDome;  // still widening or level at the top: open
+  double apex = -q[0] / q[1];      // where a linear fall would end
+  if (q[2] < 0) apex = (-q[1] - std::sqrt(q[1] * q[1] - 4 * q[0] * q[2])) / (2 * q[2]);
+  return std::clamp(apex, 0.0, openDome);
+}
+
 float extendOpenTops(SliceStack& stack, float minOpenRadiusMm) {
   float highest = -std::numeric_limits<float>::infinity();
   // Scraps over wide tops first, so that those tops are open.
@@ -188,18 +225,16 @@ float extendOpenTops(SliceStack& stack, float minOpenRadiusMm) {
       const Contour top = stack.slices[k].contours[c];
       const float radius = std::sqrt(std::max(0.0f, signedArea(top.points)) / 3.14159265f);
       if (radius < minOpenRadiusMm) continue;
-      // The skull above its widest section is close to a half spheroid whose height is 1.05 times
-      // that section's equivalent radius (1.04 to 1.07 on the shipped heads). A profile fitted to
-      // the visible sections below cannot say where it closes: they are near the widest already.
       const double y0 = stack.slices[k].y;
       const Point2 centre = areaCentroid(top.points);
-      const float topY = float(y0 + domeHeightRatio * radius);
+      const double height = domeHeight(stack, k, c, radius);
+      const float topY = float(y0 + height);
       highest = std::max(highest, topY);
       std::uint32_t below = c;
       for (std::size_t up = k + 1;; ++up) {
         const float y = stack.slices[k].y + float(up - k) * stack.spacing;
-        const double dy = (y - y0) / domeHeightRatio;
-        const double r = std::sqrt(std::max(0.0, double(radius) * radius - dy * dy));
+        const double dy = (y - y0) / height;
+        const double r = radius * std::sqrt(std::max(0.0, 1 - dy * dy));
         if (y >= topY || r < 3) break;
         if (up >= stack.slices.size()) {
           stack.slices.push_back({y, {}});

@@ -128,10 +128,17 @@ Point2 endDirection(const std::vector<Point2>& points, bool atEnd, float span) {
   return d.norm() > 0 ? Point2(d.normalized()) : Point2(1, 0);
 }
 
+// The end tangents' length relative to the chord. 1 would follow a circular arc; what the heads
+// cannot see is where two surfaces face each other (arm and flank, thigh and thigh), flatter than
+// an arc, and 0.5 follows it best on the shipped bodies (chest, thigh and upper-arm girths from
+// +8..+17 mm too large to within +-6 mm on both test rigs).
+constexpr float bridgeTangentScale = 0.5f;
+constexpr float chainEndTrimCells = 2;
+
 void appendBridge(Contour& contour, const Point2& from, const Point2& dFrom, const Point2& to, const Point2& dTo, float step) {
   const float chord = (to - from).norm();
   const int pieces = std::max(1, int(std::ceil(chord / step)));
-  const Point2 m0 = dFrom * chord, m1 = dTo * chord;
+  const Point2 m0 = dFrom * (bridgeTangentScale * chord), m1 = dTo * (bridgeTangentScale * chord);
   for (int k = 1; k < pieces; ++k) {
     const float t = float(k) / float(pieces), t2 = t * t, t3 = t2 * t;
     contour.points.push_back((2 * t3 - 3 * t2 + 1) * from + (t3 - 2 * t2 + t) * m0 + (-2 * t3 + 3 * t2) * to + (t3 - t2) * m1);
@@ -139,10 +146,32 @@ void appendBridge(Contour& contour, const Point2& from, const Point2& dFrom, con
   }
 }
 
+// Cuts `length` of arc off both ends of an open chain.
+void trimEnds(std::vector<Point2>& points, float length) {
+  auto cut = [&](auto first, auto last) {
+    float walked = 0;
+    auto it = first;
+    while (std::next(it) != last && walked < length) {
+      walked += (*std::next(it) - *it).norm();
+      ++it;
+    }
+    return std::distance(first, it);
+  };
+  const auto front = cut(points.begin(), points.end());
+  const auto back = cut(points.rbegin(), points.rend());
+  if (front + back + 2 > std::ptrdiff_t(points.size())) return;
+  points.erase(points.end() - back, points.end());
+  points.erase(points.begin(), points.begin() + front);
+}
+
 }  // namespace
 
 std::vector<Contour> traceZeroContours(const ScalarGrid& grid, float minArea, float maxBridge) {
   std::vector<Chain> chains = followChains(grid, linkCrossings(grid));
+  // An open chain's last few mm lie where the kernel sees data on one side only, and curl
+  // outward; bridging from there would carry the curl on.
+  for (Chain& chain : chains)
+    if (!chain.closed) trimEnds(chain.points, chainEndTrimCells * grid.cell);
   std::vector<Contour> contours;
   auto keep = [&](Contour&& contour) {
     removeRepeatedPoints(contour);  // a crossing at a grid node lands on two edges

@@ -3,14 +3,19 @@
 // the tape girths of the source mesh cut by the very same planes.
 //
 // Two rigs: the quarter-resolution test rig (4 mm pixel pitch, fast) and the half-resolution one
-// (2 mm, about the station's point spacing after fusion). What holds today, and is asserted: the
-// pipeline segments the bodies (also under a dark band at the hips), the woven surface is closed
-// (no boundary edge), the inseam agrees with the source's, the waist and hip are within ISO
-// 20685-1's 9 mm on both rigs, on the half rig the ankles are within its 4 mm, and under the band
-// the hip is flagged as bridged. What does not yet (issue 4, open): chest, thigh, upper arm and
-// neck everywhere, whose sections bridge the unseen armpit and inner thigh or are thin; wrists on
-// the quarter rig; the hip and crotch under the band; stature under dark hair; one oriented
-// 2-manifold from a scan. Every girth's error is printed, so a change that improves them shows.
+// (2 mm, about the station's point spacing after fusion). What holds, and is asserted:
+// - the pipeline segments the bodies, also under a dark band at the hips, and the woven surface
+//   is closed (no boundary edge);
+// - chest, waist, hip and thighs within ISO 20685-1's 9 mm, and the ankles within its 4 mm, on
+//   both rigs; on the half rig also the neck and upper arms within 4 mm;
+// - the inseam agrees with the source's;
+// - stature within 4 mm where the hair is not dark;
+// - under the band the hip is flagged as bridged.
+// What does not yet (issue 4): the wrists (hands are partly unseen and the wrist's section is
+// cut short), the neck and upper arms on the quarter rig, the hip and crotch under the band,
+// stature under dark hair (its top 110 mm is unseen: the dome's guess is 20-45 mm low), and one
+// oriented 2-manifold from a scan. Every girth's error is printed, so a change that improves
+// them shows.
 
 #include <gtest/gtest.h>
 
@@ -38,8 +43,11 @@ struct ScanCase {
   std::string body;
   std::string rig;
   bool darkBand = false;  // dark underwear at the hips: no data from 0.46 H to 0.54 H round the torso
+  bool darkHair = true;   // the top 110 mm of the head
 };
-void PrintTo(const ScanCase& scan, std::ostream* out) { *out << scan.body << " on " << scan.rig << (scan.darkBand ? " with the dark band" : ""); }
+void PrintTo(const ScanCase& scan, std::ostream* out) {
+  *out << scan.body << " on " << scan.rig << (scan.darkBand ? " with the dark band" : "") << (scan.darkHair ? "" : " with fair hair");
+}
 
 ScannedBody scanAndBuild(const ScanCase& scan) {
   ScannedBody out;
@@ -49,6 +57,7 @@ ScannedBody scanAndBuild(const ScanCase& scan) {
   auto scene = SynthScene::create(out.source, 700).value();
   SynthOptions options;
   options.darkBand = scan.darkBand;
+  if (!scan.darkHair) options.hairAlbedo = options.skinAlbedo;
   auto captures = test::synthesiseCaptures(rig, scene, options).value();
   ScanProcessor processor(rig);
   const PointCloud cloud = processor.process(captures).value().cloud;
@@ -77,13 +86,11 @@ TEST_P(BodyFromScan, TorsoGirthsMatchTheSourceWithinIso20685AndTheSurfaceIsClose
     const float error = g.value - source.tape;
     std::printf("%s on %s: %-16s ours %7.1f  source %7.1f  error %+6.1f mm  bridged %.2f\n", GetParam().body.c_str(),
                 GetParam().rig.c_str(), g.name.c_str(), g.value, source.tape, error, g.bridged);
-    if (g.name == "waist" || g.name == "hip") {
-      EXPECT_LE(std::abs(error), 9.0f) << g.name;
-    }
     const bool halfRig = GetParam().rig == "tc2-12-half";
-    if (halfRig && g.name.ends_with("_ankle")) {
-      EXPECT_LE(std::abs(error), 4.0f) << g.name;
-    }
+    const bool large = g.name == "chest" || g.name == "waist" || g.name == "hip" || g.name.ends_with("_thigh");
+    const bool small = g.name.ends_with("_ankle") || (halfRig && (g.name == "neck" || g.name.ends_with("_upper_arm")));
+    if (large) EXPECT_LE(std::abs(error), 9.0f) << g.name;
+    if (small) EXPECT_LE(std::abs(error), 4.0f) << g.name;
   }
   const MeshTopologyReport topology = analyseTopology(scanned.body.surface.mesh);
   // Closed; not yet one oriented 2-manifold from a scan (non-manifold edges where scraps of hands
@@ -98,16 +105,20 @@ TEST_P(BodyFromScan, TorsoGirthsMatchTheSourceWithinIso20685AndTheSurfaceIsClose
   if (!GetParam().darkBand) {  // under the band the crotch is a guess (see the note at the top)
     EXPECT_NEAR(inseam, truthInseam, 15.0f);
   }
+  if (!GetParam().darkHair) {
+    EXPECT_NEAR(scanned.body.measurements.stature, fromMesh.measurements.stature, 4.0f);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedBodies, BodyFromScan,
                          testing::Values(ScanCase{"mh_male_average", "tc2-12-test"}, ScanCase{"mh_female_average", "tc2-12-test"},
                                          ScanCase{"mh_male_average", "tc2-12-test", true},
                                          ScanCase{"mh_male_average", "tc2-12-half"}, ScanCase{"mh_female_average", "tc2-12-half"},
-                                         ScanCase{"mh_male_heavy_older", "tc2-12-half"}),
+                                         ScanCase{"mh_male_heavy_older", "tc2-12-half"},
+                                         ScanCase{"mh_male_average", "tc2-12-half", false, false}),
                          [](const testing::TestParamInfo<ScanCase>& param) {
                            return param.param.body + "_" + (param.param.rig == "tc2-12-half" ? "half" : "quarter") +
-                                  (param.param.darkBand ? "_dark_band" : "");
+                                  (param.param.darkBand ? "_dark_band" : "") + (param.param.darkHair ? "" : "_fair_hair");
                          });
 
 }  // namespace
