@@ -13,6 +13,8 @@ namespace {
 
 constexpr float maxSlantMm = 25;
 constexpr double domeHeightRatio = 1.05;
+constexpr float wideSectionAreaMm2 = 3.14159265f * 30 * 30;  // a torso's, a thigh's, a head's
+constexpr float minScrapBridged = 0.35f;  // a lone piece with more of it guessed is a scrap
 constexpr std::size_t closingTrendSlices = 5;  // the top sections a closing crown is fitted to
 
 bool overlapsAny(const Contour& c, const std::vector<const Contour*>& set) {
@@ -119,26 +121,65 @@ void eraseContours(SliceStack& stack, const std::vector<std::vector<std::uint8_t
   for (std::size_t k = 0; k + 1 < stack.slices.size(); ++k) relinkSlices(stack, k);
 }
 
-// Marks everything linked above (k, c), transitively, if all of it is smaller than `limit`;
-// false (and nothing marked) otherwise.
-bool markScrapsAbove(const SliceStack& stack, std::size_t k, std::uint32_t c, float limit,
-                     std::vector<std::vector<std::uint8_t>>& drop) {
+// Marks everything linked above (or below) (k, c), transitively, if all of it is smaller than
+// `limit` and lies within `maxSlices` of k; false (and nothing marked) otherwise.
+bool markScraps(const SliceStack& stack, std::size_t k, std::uint32_t c, bool above, float limit, std::size_t maxSlices,
+                std::vector<std::vector<std::uint8_t>>& drop) {
   std::vector<std::pair<std::size_t, std::uint32_t>> todo{{k, c}}, found;
   while (!todo.empty()) {
     const auto [tk, tc] = todo.back();
     todo.pop_back();
-    for (std::uint32_t up : stack.linkedAbove(tk, tc)) {
-      if (signedArea(stack.slices[tk + 1].contours[up].points) >= limit) return false;
-      if (std::ranges::find(found, std::pair{tk + 1, up}) != found.end()) continue;
-      found.emplace_back(tk + 1, up);
-      todo.emplace_back(tk + 1, up);
+    const std::size_t next = above ? tk + 1 : tk - 1;
+    for (std::uint32_t linked : above ? stack.linkedAbove(tk, tc) : stack.linkedBelow(tk, tc)) {
+      if (signedArea(stack.slices[next].contours[linked].points) >= limit) return false;
+      if ((above ? next - k : k - next) > maxSlices) return false;
+      if (std::ranges::find(found, std::pair{next, linked}) != found.end()) continue;
+      found.emplace_back(next, linked);
+      todo.emplace_back(next, linked);
     }
   }
   for (const auto& [fk, fc] : found) drop[fk][fc] = 1;
   return true;
 }
 
+// The edges of a gap in the data leave scraps: a few small, half-guessed sections hanging under a
+// wide one, or standing alone in the gap. They would split the gap into pieces that blend toward
+// them; dropped, the gap is filled whole from the sections either side.
+void dropGapScraps(SliceStack& stack, std::size_t maxGapSlices) {
+  std::vector<std::vector<std::uint8_t>> drop(stack.slices.size());
+  for (std::size_t k = 0; k < stack.slices.size(); ++k) drop[k].assign(stack.slices[k].contours.size(), 0);
+  bool any = false;
+  for (std::size_t k = 1; k < stack.slices.size(); ++k)
+    for (std::uint32_t c = 0; c < stack.slices[k].contours.size(); ++c) {
+      const float area = signedArea(stack.slices[k].contours[c].points);
+      if (!drop[k][c] && area >= wideSectionAreaMm2 && !stack.linkedBelow(k, c).empty())
+        any |= markScraps(stack, k, c, false, 0.1f * area, maxGapSlices, drop);
+    }
+  for (std::size_t k = 0; k < stack.slices.size(); ++k)
+    for (std::uint32_t c = 0; c < stack.slices[k].contours.size(); ++c) {
+      if (!stack.linkedBelow(k, c).empty()) continue;
+      std::vector<std::pair<std::size_t, std::uint32_t>> track{{k, c}};
+      float largest = 0, bridged = 0;
+      for (;;) {
+        const auto [tk, tc] = track.back();
+        largest = std::max(largest, signedArea(stack.slices[tk].contours[tc].points));
+        bridged += stack.slices[tk].contours[tc].bridgedFraction();
+        const auto above = stack.linkedAbove(tk, tc);
+        if (above.size() != 1 || stack.linkedBelow(tk + 1, above[0]).size() != 1) {
+          if (!above.empty()) track.clear();  // it joins something: not alone
+          break;
+        }
+        track.emplace_back(tk + 1, above[0]);
+      }
+      if (track.empty() || largest >= wideSectionAreaMm2 || bridged < minScrapBridged * float(track.size())) continue;
+      for (const auto& [tk, tc] : track) drop[tk][tc] = 1;
+      any = true;
+    }
+  if (any) eraseContours(stack, drop);
+}
+
 void fillVerticalGaps(SliceStack& stack, std::size_t maxGapSlices) {
+  dropGapScraps(stack, maxGapSlices);
   for (std::size_t kb = 2; kb < stack.slices.size(); ++kb) {
     for (std::uint32_t c = 0; c < stack.slices[kb].contours.size(); ++c) {
       if (!stack.linkedBelow(kb, c).empty()) continue;
@@ -216,7 +257,7 @@ float extendOpenTops(SliceStack& stack, float minOpenRadiusMm) {
     for (std::uint32_t c = 0; c < stack.slices[k].contours.size(); ++c) {
       const float area = signedArea(stack.slices[k].contours[c].points);
       if (!drop[k][c] && area >= 3.14159265f * minOpenRadiusMm * minOpenRadiusMm && !stack.linkedAbove(k, c).empty())
-        any |= markScrapsAbove(stack, k, c, 0.1f * area, drop);
+        any |= markScraps(stack, k, c, true, 0.1f * area, stack.slices.size(), drop);
     }
   if (any) eraseContours(stack, drop);
   for (std::size_t k = 0; k < stack.slices.size(); ++k) {

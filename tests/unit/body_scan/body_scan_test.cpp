@@ -114,7 +114,7 @@ INSTANTIATE_TEST_SUITE_P(ShippedBodies, BodyFromScan,
                          testing::Values(ScanCase{"mh_male_average", "tc2-12-test"}, ScanCase{"mh_female_average", "tc2-12-test"},
                                          ScanCase{"mh_male_average", "tc2-12-test", true},
                                          ScanCase{"mh_male_average", "tc2-12-half"}, ScanCase{"mh_female_average", "tc2-12-half"},
-                                         ScanCase{"mh_male_heavy_older", "tc2-12-half"},
+                                         ScanCase{"mh_male_heavy_older", "tc2-12-half"}, ScanCase{"mh_female_average", "tc2-12-half", true},
                                          ScanCase{"mh_male_average", "tc2-12-half", false, false}),
                          [](const testing::TestParamInfo<ScanCase>& param) {
                            return param.param.body + "_" + (param.param.rig == "tc2-12-half" ? "half" : "quarter") +
