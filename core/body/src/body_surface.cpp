@@ -177,6 +177,7 @@ class SurfaceBuilder {
 
   Result<BodySurface> run() {
     splitX_ = {lateralEdge(Left), lateralEdge(Right)};
+    markBody();
     const std::size_t slices = stack_.slices.size();
     // Sampling and weaving are per slice and per pair of slices, on all cores; vertices are
     // numbered in slice order afterwards, so the mesh is the same on any number of threads.
@@ -184,7 +185,7 @@ class SurfaceBuilder {
     (void)parallelFor(slices, threads_, [&](std::size_t k) -> Status {
       rings_[k].resize(stack_.slices[k].contours.size());
       for (std::uint32_t c = 0; c < stack_.slices[k].contours.size(); ++c)
-        if (linked(k, c)) rings_[k][c] = sampleRing(k, c);
+        if (woven(k, c)) rings_[k][c] = sampleRing(k, c);
       return {};
     });
     for (std::size_t k = 0; k < slices; ++k)
@@ -214,7 +215,7 @@ class SurfaceBuilder {
     }
     for (std::size_t k = 0; k < slices; ++k) {
       for (std::uint32_t c = 0; c < stack_.slices[k].contours.size(); ++c) {
-        if (!linked(k, c)) continue;
+        if (!woven(k, c)) continue;
         if (stack_.linkedAbove(k, c).empty()) capLoop(rings_[k][c], true, triangles);
         if (stack_.linkedBelow(k, c).empty()) capLoop(rings_[k][c], false, triangles);
       }
@@ -229,8 +230,25 @@ class SurfaceBuilder {
   }
 
  private:
-  bool linked(std::size_t k, std::uint32_t c) const {
-    return !stack_.linkedAbove(k, c).empty() || !stack_.linkedBelow(k, c).empty();
+  // The body is what the trunk's sections are linked to, transitively. Pieces of a scan linked to
+  // none of it (a fingertip seen apart from its hand) are not woven: the body is one surface.
+  void markBody() {
+    inBody_.resize(stack_.slices.size());
+    for (std::size_t k = 0; k < stack_.slices.size(); ++k) inBody_[k].assign(stack_.slices[k].contours.size(), 0);
+    std::vector<ContourRef> todo = seg_.trunk;
+    while (!todo.empty()) {
+      const ContourRef r = todo.back();
+      todo.pop_back();
+      if (inBody_[r.slice][r.contour]) continue;
+      inBody_[r.slice][r.contour] = 1;
+      for (std::uint32_t up : stack_.linkedAbove(r.slice, r.contour)) todo.push_back({std::uint32_t(r.slice + 1), up});
+      for (std::uint32_t down : stack_.linkedBelow(r.slice, r.contour)) todo.push_back({std::uint32_t(r.slice - 1), down});
+    }
+  }
+
+  // A contour is woven when it is part of the body and linked to a neighbouring section.
+  bool woven(std::size_t k, std::uint32_t c) const {
+    return inBody_[k][c] && (!stack_.linkedAbove(k, c).empty() || !stack_.linkedBelow(k, c).empty());
   }
 
   // The torso's side at the armpit: the lateral extreme of the trunk's section just below it.
@@ -380,9 +398,9 @@ class SurfaceBuilder {
     for (const SliceLink& link : stack_.links[k]) parent[root(link.lower)] = root(lowerCount + link.upper);
     std::vector<std::vector<const Loop*>> lower(total), upper(total);
     for (std::uint32_t c = 0; c < lowerCount; ++c)
-      if (!stack_.linkedAbove(k, c).empty()) lower[root(c)].push_back(&rings_[k][c]);
+      if (inBody_[k][c] && !stack_.linkedAbove(k, c).empty()) lower[root(c)].push_back(&rings_[k][c]);
     for (std::uint32_t c = 0; c < stack_.slices[k + 1].contours.size(); ++c)
-      if (!stack_.linkedBelow(k + 1, c).empty()) upper[root(lowerCount + c)].push_back(&rings_[k + 1][c]);
+      if (inBody_[k + 1][c] && !stack_.linkedBelow(k + 1, c).empty()) upper[root(lowerCount + c)].push_back(&rings_[k + 1][c]);
     for (std::size_t g = 0; g < total; ++g)
       if (!lower[g].empty() && !upper[g].empty())
         tileLoops(composite(lower[g], false, quads), composite(upper[g], true, quads), stack_.slices[k + 1].y - stack_.slices[k].y,
@@ -395,6 +413,7 @@ class SurfaceBuilder {
   unsigned threads_;
   std::array<float, 2> splitX_{};
   std::vector<std::vector<Loop>> rings_;
+  std::vector<std::vector<std::uint8_t>> inBody_;  // per slice, per contour
   BodySurface surface_;
 };
 

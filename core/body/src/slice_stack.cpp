@@ -42,6 +42,7 @@ constexpr float shortBranchMm = 20;
 constexpr float maxScrapAreaMm2 = 300;
 constexpr float maxBridgedFraction = 0.5f;
 constexpr float maxVerticalGapMm = 200;  // a dark band of clothing is about 0.08 H
+constexpr float maxMergeGapMm = 20;      // sections dropped where a limb joins the torso
 
 // Short minor branches are dropped: tracks of at most `maxSlices` contours that end, or leave
 // and rejoin a contour at least twice their size, at both ends -- a toe's tip, a scrap of noise,
@@ -108,6 +109,7 @@ SliceStack sliceBody(const SurfaceSections& surface, float spacing, unsigned thr
   // A scan: fill what the heads could not see.
   if (surface.measured()) {
     fillVerticalGaps(stack, std::size_t(std::ceil(maxVerticalGapMm / spacing)));
+    joinEndsBelowMerges(stack, std::size_t(std::ceil(maxMergeGapMm / spacing)));
     stack.openTop = extendOpenTops(stack);
   }
   return stack;

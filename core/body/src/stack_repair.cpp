@@ -247,6 +247,27 @@ double domeHeight(const SliceStack& stack, std::size_t k, std::uint32_t c, float
   return std::clamp(apex, 0.0, openDome);
 }
 
+void joinEndsBelowMerges(SliceStack& stack, std::size_t maxGapSlices) {
+  bool any = false;
+  for (std::size_t k = 0; k + 2 < stack.slices.size(); ++k)
+    for (std::uint32_t c = 0; c < stack.slices[k].contours.size(); ++c) {
+      if (!stack.linkedAbove(k, c).empty() || stack.linkedBelow(k, c).empty()) continue;
+      const Contour end = stack.slices[k].contours[c];
+      const Point2 centre = areaCentroid(end.points);
+      std::size_t joinAt = 0;
+      for (std::size_t g = 2; g <= maxGapSlices && k + g < stack.slices.size() && joinAt == 0; ++g)
+        for (const Contour& above : stack.slices[k + g].contours)
+          if (contains(above.points, centre)) joinAt = k + g;
+      if (joinAt == 0) continue;
+      Contour copy = end;
+      std::ranges::fill(copy.bridged, std::uint8_t(1));
+      for (std::size_t j = k + 1; j < joinAt; ++j) stack.slices[j].contours.push_back(copy);
+      for (std::size_t j = k; j < joinAt; ++j) relinkSlices(stack, j);
+      any = true;
+    }
+  (void)any;
+}
+
 float extendOpenTops(SliceStack& stack, float minOpenRadiusMm) {
   float highest = -std::numeric_limits<float>::infinity();
   // Scraps over wide tops first, so that those tops are open.

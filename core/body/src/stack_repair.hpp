@@ -13,6 +13,11 @@ namespace scanstation::body {
 // topology where the fields say). Every filled point is flagged as bridged.
 void fillVerticalGaps(SliceStack& stack, std::size_t maxGapSlices);
 
+// A limb whose top stops a slice or few short of where it joins the body (the sections where it
+// meets the torso were mostly guessed and dropped) is carried up, as copies of its top, to the
+// section that covers it, so it merges there rather than being closed on its own.
+void joinEndsBelowMerges(SliceStack& stack, std::size_t maxGapSlices);
+
 // A top whose section is still wide (the data stopped, as on dark hair; a surface closing over
 // would have shrunk to a point) -- with nothing above it, or only scraps a tenth its size, which
 // are dropped -- is closed by a half spheroid on that section: scaled copies of it up to 1.05
