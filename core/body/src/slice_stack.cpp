@@ -41,6 +41,8 @@ namespace {
 constexpr float shortBranchMm = 20;
 constexpr float maxScrapAreaMm2 = 300;
 constexpr float maxBridgedFraction = 0.5f;
+constexpr float maxFragmentRatio = 0.1f;  // of the area of the loop it lies against
+constexpr float fragmentGapMm = 6;
 constexpr float maxVerticalGapMm = 200;  // a dark band of clothing is about 0.08 H
 constexpr float maxMergeGapMm = 20;      // sections dropped where a limb joins the torso
 
@@ -88,6 +90,22 @@ void removeShortBranches(SliceStack& stack, std::size_t maxSlices) {
   eraseContours(stack, drop);
 }
 
+// A scan's small loop lying against a much bigger one in the same section is a piece of that
+// surface cut off where the data was thin (the back of a calf, a knuckle), not a limb of its own:
+// woven on its own it would branch off and back into the bigger one's tube.
+void dropFragments(std::vector<Contour>& contours) {
+  std::vector<std::uint8_t> drop(contours.size(), 0);
+  for (std::size_t a = 0; a < contours.size(); ++a) {
+    const float area = signedArea(contours[a].points);
+    for (std::size_t b = 0; b < contours.size() && !drop[a]; ++b) {
+      if (b == a || area >= maxFragmentRatio * signedArea(contours[b].points)) continue;
+      drop[a] = std::ranges::any_of(contours[a].points, [&](const Point2& q) { return distanceToPolygon(contours[b].points, q) < fragmentGapMm; });
+    }
+  }
+  std::size_t i = 0;
+  std::erase_if(contours, [&](const Contour&) { return drop[i++] != 0; });
+}
+
 }  // namespace
 
 SliceStack sliceBody(const SurfaceSections& surface, float spacing, unsigned threads) {
@@ -102,6 +120,8 @@ SliceStack sliceBody(const SurfaceSections& surface, float spacing, unsigned thr
   // band, partly decoded hair): the gap it sits in is filled from the sections either side.
   for (auto& contours : sections)
     std::erase_if(contours, [](const Contour& c) { return c.bridgedFraction() > maxBridgedFraction; });
+  if (surface.measured())
+    for (auto& contours : sections) dropFragments(contours);
   for (std::size_t k = 0; k < heights.size(); ++k) stack.slices.push_back({heights[k], std::move(sections[k])});
   stack.links.resize(stack.slices.empty() ? 0 : stack.slices.size() - 1);
   for (std::size_t k = 0; k + 1 < stack.slices.size(); ++k) relinkSlices(stack, k);

@@ -5,7 +5,7 @@
 // Two rigs: the quarter-resolution test rig (4 mm pixel pitch, fast) and the half-resolution one
 // (2 mm, about the station's point spacing after fusion). What holds, and is asserted:
 // - the pipeline segments the bodies, also under a dark band at the hips, and the woven surface
-//   is closed (no boundary edge);
+//   is one closed, oriented 2-manifold;
 // - chest, waist, hip and thighs within ISO 20685-1's 9 mm, and the ankles within its 4 mm, on
 //   both rigs; on the half rig also the neck and upper arms within 4 mm;
 // - the inseam agrees with the source's;
@@ -13,9 +13,10 @@
 // - under the band the hip is flagged as bridged.
 // What does not yet (issue 4): the wrists (hands are partly unseen and the wrist's section is
 // cut short), the neck and upper arms on the quarter rig, the hip and crotch under the band,
-// stature under dark hair (its top 110 mm is unseen: the dome's guess is 20-45 mm low), and one
-// oriented 2-manifold from a scan. Every girth's error is printed, so a change that improves
-// them shows.
+// stature under dark hair (its top 110 mm is unseen: the dome's guess is 20-45 mm low), and a
+// surface free of self-intersections (it is one closed oriented 2-manifold, asserted, but folds
+// a few triangles where hands and the crotch branch). Every girth's error is printed, so a
+// change that improves them shows.
 
 #include <gtest/gtest.h>
 
@@ -27,6 +28,7 @@
 #include "scanstation/body/semantic_body.hpp"
 #include "scanstation/io/mesh_obj.hpp"
 #include "scanstation/mesh/mesh_topology.hpp"
+#include "scanstation/mesh/self_intersection.hpp"
 #include "scanstation/rig/rig_toml.hpp"
 
 namespace scanstation::body {
@@ -93,9 +95,12 @@ TEST_P(BodyFromScan, TorsoGirthsMatchTheSourceWithinIso20685AndTheSurfaceIsClose
     if (small) EXPECT_LE(std::abs(error), 4.0f) << g.name;
   }
   const MeshTopologyReport topology = analyseTopology(scanned.body.surface.mesh);
-  // Closed; not yet one oriented 2-manifold from a scan (non-manifold edges where scraps of hands
-  // and bridged sections branch; see the note at the top).
-  EXPECT_EQ(topology.boundaryEdges, 0u) << topology.describe();
+  EXPECT_TRUE(topology.closedOrientedManifold()) << topology.describe();
+  EXPECT_EQ(topology.components, 1u) << topology.describe();
+  // Not yet free of self-intersections (a few folds where hands and the crotch branch; see the
+  // note at the top): counted, so a change that removes them shows.
+  std::printf("%s on %s: surface %s, %zu self-intersections\n", GetParam().body.c_str(), GetParam().rig.c_str(),
+              topology.describe().c_str(), findSelfIntersections(scanned.body.surface.mesh, 10000).size());
   // The inseam is read off the legs' merge, which the unseen inner thighs do not move much.
   auto fromMesh = buildSemanticBody(*truth, {}).value();
   std::printf("%s on %s: stature ours %.1f source %.1f\n", GetParam().body.c_str(), GetParam().rig.c_str(),
