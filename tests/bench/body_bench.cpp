@@ -1,7 +1,8 @@
 // From the fused cloud of the default 12-head rig to the semantic body with measurements, side by
 // side with the textbook watertight reconstruction of the same cloud (PCL's screened Poisson,
 // depth 9). Targets (issue 4, 2-core reference machine): ours under 300 ms and at least 10x
-// faster than the baseline; both meshes' distance to the source is reported.
+// faster than the baseline; both meshes' distance to the source is reported, for all of the
+// source's vertices and for those on its outer surface (not inside the mouth, ears, eye sockets).
 
 #include <benchmark/benchmark.h>
 
@@ -22,6 +23,7 @@ const std::filesystem::path kSource = SCANSTATION_SOURCE_DIR;
 
 struct Fixture {
   TriangleMesh body;
+  std::vector<std::uint8_t> exposed;  // the body's outer-surface vertices
   PointCloud cloud;
 
   static Fixture& get() {
@@ -30,6 +32,7 @@ struct Fixture {
       const RigDefinition rig = loadRigToml(kSource / "config/rigs/tc2-12.toml").value();
       f.body = readObj(kSource / "tests/data/bodies/mh_male_average/body.obj").value();
       auto scene = SynthScene::create(f.body, 700).value();
+      f.exposed = test::exposedVertices(f.body, scene);
       auto captures = test::synthesiseCaptures(rig, scene, SynthOptions{}).value();
       ScanProcessor processor(rig);
       f.cloud = processor.process(captures).value().cloud;
@@ -46,6 +49,7 @@ void setDistanceCounters(benchmark::State& state, const TriangleMesh& mesh) {
   for (const Eigen::Vector3f& v : Fixture::get().body.vertices) d.push_back(query.closest(v).distance);
   std::ranges::sort(d);
   state.counters["source_within_2mm_pct"] = 100.0 * double(std::ranges::lower_bound(d, 2.0f) - d.begin()) / double(d.size());
+  state.counters["outer_within_2mm_pct"] = 100.0 * test::fractionWithin(Fixture::get().body, query, 2.0f, &Fixture::get().exposed);
   state.counters["source_median_mm"] = d[d.size() / 2];
   state.counters["source_p95_mm"] = d[d.size() * 95 / 100];
   state.counters["cloud_points"] = double(Fixture::get().cloud.points.size());

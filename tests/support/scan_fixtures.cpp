@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <mutex>
+#include <numbers>
 #include <random>
 #include <unordered_map>
 
@@ -128,6 +129,40 @@ SurfaceCoverage measureCoverage(const PointCloud& cloud, const TriangleMesh& bod
   }
   if (coverage.visibleSamples > 0) coverage.coveredFraction = double(covered) / double(coverage.visibleSamples);
   return coverage;
+}
+
+std::vector<std::uint8_t> exposedVertices(const TriangleMesh& mesh, const SynthScene& scene) {
+  std::vector<Eigen::Vector3f> normals(mesh.vertices.size(), Eigen::Vector3f::Zero());
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3f n = (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+    for (std::uint32_t v : t) normals[v] += n;
+  }
+  constexpr int ringRays = 16;
+  std::vector<std::uint8_t> exposed(mesh.vertices.size(), 0);
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    if (normals[i].squaredNorm() == 0) continue;
+    const Eigen::Vector3f n = normals[i].normalized(), a = n.unitOrthogonal(), b = n.cross(a);
+    for (int r = 0; r <= ringRays && !exposed[i]; ++r) {
+      Eigen::Vector3f d = n;
+      if (r > 0) {  // alternately 27 and 45 degrees off the normal (tan = 0.5, 1), round it
+        const float angle = 2 * std::numbers::pi_v<float> * float(r - 1) / ringRays, tilt = r % 2 ? 0.5f : 1.0f;
+        d = (n + tilt * (std::cos(angle) * a + std::sin(angle) * b)).normalized();
+      }
+      const Eigen::Vector3f from = mesh.vertices[i] + 0.5f * d;
+      exposed[i] = !scene.occluded(from, from + 3000.0f * d);
+    }
+  }
+  return exposed;
+}
+
+double fractionWithin(const TriangleMesh& mesh, const MeshDistanceQuery& surface, float radiusMm, const std::vector<std::uint8_t>* among) {
+  std::size_t counted = 0, within = 0;
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    if (among && !(*among)[i]) continue;
+    ++counted;
+    within += surface.distance(mesh.vertices[i]) <= radiusMm;
+  }
+  return counted ? double(within) / double(counted) : 0.0;
 }
 
 }  // namespace scanstation::test

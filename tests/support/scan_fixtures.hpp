@@ -38,4 +38,14 @@ SurfaceCoverage measureCoverage(const PointCloud& cloud, const TriangleMesh& bod
                                 const RigDefinition& rig, const SynthOptions& synthesised, float radiusMm, std::size_t samples,
                                 std::vector<Eigen::Vector3f>* uncovered = nullptr);
 
+// Which of a mesh's vertices lie on its outer surface: some ray from the vertex, up to 45
+// degrees off its normal, escapes the body and the platform. Not the insides of the mouth, the
+// ear canals, the eye sockets or between the toes, which no scan and no outer surface can reach.
+std::vector<std::uint8_t> exposedVertices(const TriangleMesh& mesh, const SynthScene& scene);
+
+// How many of `mesh`'s vertices (of those flagged in `among`, if given) lie within `radiusMm`
+// of `surface`.
+double fractionWithin(const TriangleMesh& mesh, const MeshDistanceQuery& surface, float radiusMm,
+                      const std::vector<std::uint8_t>* among = nullptr);
+
 }  // namespace scanstation::test

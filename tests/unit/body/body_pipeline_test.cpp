@@ -25,6 +25,7 @@
 #include "scanstation/io/mesh_obj.hpp"
 #include "scanstation/mesh/mesh_distance.hpp"
 #include "scanstation/mesh/mesh_topology.hpp"
+#include "scan_fixtures.hpp"
 
 namespace scanstation::body {
 namespace {
@@ -632,11 +633,12 @@ TEST_P(Body, SurfaceFollowsTheSourceMesh) {
   const SemanticBody& sb = c.built();
   auto query = MeshDistanceQuery::create(sb.surface.mesh);
   ASSERT_TRUE(query) << query.error().message;
-  std::size_t near = 0;
-  for (const Vector3f& v : c.mesh.vertices)
-    if (query->closest(v).distance <= 2.0f) ++near;
-  EXPECT_GE(double(near), 0.85 * double(c.mesh.vertices.size()))
-      << near << " of " << c.mesh.vertices.size() << " source vertices within 2 mm of the surface";
+  // Of all the source's vertices (87-88 % today: the face's, hands' and toes' detail between
+  // sections is what misses), and of those on its outer surface (93-94 %).
+  EXPECT_GE(test::fractionWithin(c.mesh, *query, 2.0f), 0.865);
+  const auto scene = SynthScene::create(c.mesh, 700).value();
+  const std::vector<std::uint8_t> outer = test::exposedVertices(c.mesh, scene);
+  EXPECT_GE(test::fractionWithin(c.mesh, *query, 2.0f, &outer), 0.93);
   // And the other way round: the surface's vertices lie on the source (they are section points).
   auto source = MeshDistanceQuery::create(c.mesh);
   ASSERT_TRUE(source) << source.error().message;
