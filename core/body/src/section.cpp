@@ -3,7 +3,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <optional>
+#include <unordered_map>
+#include <utility>
 
 namespace scanstation::body {
 
@@ -55,7 +59,69 @@ void removeRepeatedPoints(Contour& contour, float epsilon) {
 
 namespace {
 float cross(const Point2& a, const Point2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Whether segments p0p1 and q0q1 cross at a point inside both.
+bool segmentsCross(const Point2& p0, const Point2& p1, const Point2& q0, const Point2& q1) {
+  const float d1 = cross(p1 - p0, q0 - p0), d2 = cross(p1 - p0, q1 - p0);
+  const float d3 = cross(q1 - q0, p0 - q0), d4 = cross(q1 - q0, p1 - q0);
+  return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+// The first crossing (i < j) between a segment touching a bridged point and any other segment
+// not next to it; segments are found through a hash of the cells their bounds cover.
+std::optional<std::pair<std::size_t, std::size_t>> firstCrossing(const Contour& contour) {
+  const std::size_t n = contour.size();
+  constexpr float cell = 8;
+  auto key = [](int cx, int cy) { return (std::int64_t(cx) << 32) ^ std::uint32_t(cy); };
+  auto cellsOf = [&](std::size_t i, auto&& visit) {
+    const Point2 &a = contour.points[i], &b = contour.points[(i + 1) % n];
+    const int x0 = int(std::floor(std::min(a.x(), b.x()) / cell)), x1 = int(std::floor(std::max(a.x(), b.x()) / cell));
+    const int y0 = int(std::floor(std::min(a.y(), b.y()) / cell)), y1 = int(std::floor(std::max(a.y(), b.y()) / cell));
+    for (int cx = x0; cx <= x1; ++cx)
+      for (int cy = y0; cy <= y1; ++cy) visit(key(cx, cy));
+  };
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> grid;
+  for (std::size_t i = 0; i < n; ++i) cellsOf(i, [&](std::int64_t k) { grid[k].push_back(i); });
+  std::optional<std::pair<std::size_t, std::size_t>> first;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!contour.bridged[i] && !contour.bridged[(i + 1) % n]) continue;
+    cellsOf(i, [&](std::int64_t k) {
+      for (std::size_t j : grid[k]) {
+        if (j == i || (j + 1) % n == i || (i + 1) % n == j) continue;
+        if (!segmentsCross(contour.points[i], contour.points[(i + 1) % n], contour.points[j], contour.points[(j + 1) % n])) continue;
+        const std::pair<std::size_t, std::size_t> found{std::min(i, j), std::max(i, j)};
+        if (!first || found < *first) first = found;
+      }
+    });
+  }
+  return first;
+}
+
+Contour slice(const Contour& contour, std::size_t from, std::size_t to) {  // points from..to, inclusive
+  Contour part;
+  for (std::size_t k = from; k <= to; ++k) {
+    part.points.push_back(contour.points[k]);
+    part.bridged.push_back(contour.bridged[k]);
+  }
+  return part;
+}
 }  // namespace
+
+void removeSelfCrossings(Contour& contour) {
+  // Each cut removes at least one point, so this ends; a bridged contour rarely needs more than one.
+  while (contour.size() >= 4) {
+    const auto crossing = firstCrossing(contour);
+    if (!crossing) return;
+    const auto [i, j] = *crossing;
+    // The loop i+1..j, and the loop j+1..i round the end: both close across the crossing.
+    Contour inner = slice(contour, i + 1, j);
+    Contour outer = slice(contour, j + 1, contour.size() - 1);
+    const Contour head = slice(contour, 0, i);
+    outer.points.insert(outer.points.end(), head.points.begin(), head.points.end());
+    outer.bridged.insert(outer.bridged.end(), head.bridged.begin(), head.bridged.end());
+    contour = signedArea(inner.points) > signedArea(outer.points) ? std::move(inner) : std::move(outer);
+  }
+}
 
 float signedArea(const std::vector<Point2>& polygon) {
   double twice = 0;

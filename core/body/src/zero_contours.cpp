@@ -175,6 +175,7 @@ std::vector<Contour> traceZeroContours(const ScalarGrid& grid, float minArea, fl
   std::vector<Contour> contours;
   auto keep = [&](Contour&& contour) {
     removeRepeatedPoints(contour);  // a crossing at a grid node lands on two edges
+    removeSelfCrossings(contour);
     if (contour.size() >= 3 && signedArea(contour.points) >= minArea) contours.push_back(std::move(contour));
   };
 

@@ -108,6 +108,54 @@ TEST(Section, TapeLengthOfConvexPolygonIsItsPerimeter) {
 
 // ---- containment and distance ------------------------------------------------------------
 
+// A 100 mm circle whose last quarter was bridged by a curve that overshoots, cutting back across
+// the data as a small loop the wrong way round (a figure eight).
+Contour circleWithOvershootingBridge() {
+  Contour c;
+  for (int k = 0; k < 72; ++k) {
+    const float a = 2 * std::numbers::pi_v<float> * float(k) / 96;  // 0 to 270 degrees: the data
+    c.points.emplace_back(50 * std::cos(a), 50 * std::sin(a));
+    c.bridged.push_back(0);
+  }
+  // The bridge from (0, -50) back to (50, 0): out past the start, then back in across the first
+  // data segment, making a clockwise lobe below the x axis.
+  const std::vector<Point2> bridge{{15, -48}, {30, -40}, {42, -28}, {52, -15}, {60, -4}, {62, 6}, {55, 8}, {48, 4}};
+  for (const Point2& q : bridge) {
+    c.points.push_back(q);
+    c.bridged.push_back(1);
+  }
+  return c;
+}
+
+TEST(Section, SelfCrossingBridgeIsCutAwayLeavingTheLargerLoop) {
+  Contour c = circleWithOvershootingBridge();
+  const float before = signedArea(c.points);
+  removeSelfCrossings(c);
+  ASSERT_GE(c.size(), 3u);
+  EXPECT_EQ(c.points.size(), c.bridged.size());
+  EXPECT_GT(signedArea(c.points), 0.7f * std::numbers::pi_v<float> * 50 * 50);
+  EXPECT_LT(c.size(), 80u) << "the crossing lobe is gone";
+  EXPECT_NE(signedArea(c.points), before);
+  // Simple now: no two non-adjacent segments cross.
+  for (std::size_t i = 0; i < c.size(); ++i)
+    for (std::size_t j = i + 2; j < c.size(); ++j) {
+      if (i == 0 && j == c.size() - 1) continue;
+      const Point2 p0 = c.points[i], p1 = c.points[i + 1], q0 = c.points[j], q1 = c.points[(j + 1) % c.size()];
+      auto side = [](Point2 a, Point2 b, Point2 q) { return (b - a).x() * (q - a).y() - (b - a).y() * (q - a).x(); };
+      const bool crosses = side(p0, p1, q0) * side(p0, p1, q1) < 0 && side(q0, q1, p0) * side(q0, q1, p1) < 0;
+      EXPECT_FALSE(crosses) << "segments " << i << " and " << j;
+    }
+}
+
+TEST(Section, SimpleContourIsLeftAsItIs) {
+  Contour c;
+  c.points = lShape();
+  c.bridged.assign(c.points.size(), 1);
+  const std::vector<Point2> before = c.points;
+  removeSelfCrossings(c);
+  EXPECT_EQ(c.points, before);
+}
+
 TEST(Section, ContainsTellsInsideFromOutside) {
   EXPECT_TRUE(contains(square10(), {5, 5}));
   EXPECT_TRUE(contains(square10(), {0.1f, 9.9f}));

@@ -40,6 +40,12 @@ struct Contour {
 // crosses several edges at that vertex), keeping the bridged flags in step.
 void removeRepeatedPoints(Contour& contour, float epsilon = 1e-3f);
 
+// Makes a contour a simple polygon where its bridged stretches cross it (a bridge across a gap
+// that cuts back over the data, or two bridges crossing): at each crossing the loop is cut in two
+// and the larger counter-clockwise part kept. Unbridged stretches, traced from a field, never
+// cross each other, so only segments touching a bridged point are tested.
+void removeSelfCrossings(Contour& contour);
+
 // Polygon geometry on a contour's points.
 float signedArea(const std::vector<Point2>& polygon);
 float perimeter(const std::vector<Point2>& polygon);
