@@ -1,0 +1,4 @@
+scanstation_module(NAME garment
+  SOURCES src/dress_form.cpp src/garment_library.cpp src/garment_rings.cpp src/pattern.cpp src/penetration.cpp
+  PUBLIC_DEPS scanstation::body scanstation::mesh
+  PRIVATE_DEPS fmt::fmt)

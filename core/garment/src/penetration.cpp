@@ -1,0 +1,186 @@
+#include "scanstation/garment/penetration.hpp"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <optional>
+
+#include "scanstation/common/parallel.hpp"
+
+namespace scanstation::garment {
+
+
+namespace {
+
+constexpr int throughPasses = 3;  // the layer's vertices poking through, pushed out this many times over
+// A layer vertex outside the garment but farther than this from it is not poking through: it is
+// beyond the garment's reach (a hand below a sleeve's end that the covered mask let in).
+constexpr float maxPokeMm = 30;
+
+Eigen::Vector3f faceNormal(const TriangleMesh& mesh, std::uint32_t triangle) {
+  const auto& t = mesh.triangles[triangle];
+  const Eigen::Vector3f n = (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+  return n.norm() > 0 ? Eigen::Vector3f(n.normalized()) : Eigen::Vector3f::Zero();
+}
+
+// Where p is against a surface, at its closest point: the signed distance (positive outside)
+// along the face's normal. Unknown where p lies off the surface's edge rather than in front of
+// or behind it -- beyond an open layer's waistband, say -- where the normal says nothing.
+struct Side {
+  float distance = 0;
+  Eigen::Vector3f normal{0, 0, 0};
+  Eigen::Vector3f point{0, 0, 0};
+  std::uint32_t triangle = 0;
+};
+std::optional<Side> sideOf(const TriangleMesh& mesh, const MeshDistanceQuery& query, const Eigen::Vector3f& p) {
+  const ClosestPoint c = query.closest(p);
+  if (c.triangle == ClosestPoint::kNoTriangle) return std::nullopt;
+  const Eigen::Vector3f n = faceNormal(mesh, c.triangle);
+  const Eigen::Vector3f offset = p - c.point;
+  const float along = offset.dot(n);
+  if (offset.norm() > 1e-4f && std::abs(along) < 0.5f * offset.norm()) return std::nullopt;
+  return Side{along, n, c.point, c.triangle};
+}
+
+// Whether points lie inside a garment: the garment closed over its openings, which are level
+// rings (neckline, hem, sleeve ends) that a level ray never passes through. A ray in the section
+// plane crosses the garment's section an odd number of times from inside; three rays vote, so
+// a ray grazing a vertex does not decide.
+class GarmentVolume {
+ public:
+  explicit GarmentVolume(const TriangleMesh& mesh) : mesh_(mesh) {
+    const AxisAlignedBox box = mesh.bounds();
+    bottom_ = box.min.y();
+    bins_.resize(std::size_t((box.max.y() - bottom_) / binMm) + 1);
+    for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+      const auto& tri = mesh.triangles[t];
+      const auto [lo, hi] = std::minmax({mesh.vertices[tri[0]].y(), mesh.vertices[tri[1]].y(), mesh.vertices[tri[2]].y()});
+      for (std::size_t b = bin(lo); b <= bin(hi); ++b) bins_[b].push_back(t);
+    }
+  }
+
+  bool contains(const Eigen::Vector3f& p) const {
+    if (p.y() < bottom_ || bin(p.y()) >= bins_.size()) return false;
+    int odd = 0;
+    for (const Eigen::Vector2f& direction : {Eigen::Vector2f(1, 0), Eigen::Vector2f(-0.6f, 0.8f), Eigen::Vector2f(-0.6f, -0.8f)})
+      odd += crossings(p, direction) % 2;
+    return odd >= 2;
+  }
+
+ private:
+  static constexpr float binMm = 5;
+  std::size_t bin(float y) const { return std::size_t(std::max(0.0f, (y - bottom_) / binMm)); }
+
+  // How often the ray from p along `direction` (in x, z) crosses the garment's section at p's height.
+  int crossings(const Eigen::Vector3f& p, const Eigen::Vector2f& direction) const {
+    int count = 0;
+    const Eigen::Vector2f origin(p.x(), p.z());
+    for (std::uint32_t t : bins_[bin(p.y())]) {
+      // The triangle's section at height p.y: the segment between its two edges that cross it.
+      std::array<Eigen::Vector2f, 2> ends;
+      int found = 0;
+      const auto& tri = mesh_.triangles[t];
+      for (int k = 0; k < 3 && found < 2; ++k) {
+        const Eigen::Vector3f &a = mesh_.vertices[tri[std::size_t(k)]], &b = mesh_.vertices[tri[std::size_t((k + 1) % 3)]];
+        if ((a.y() > p.y()) == (b.y() > p.y())) continue;
+        const float s = (p.y() - a.y()) / (b.y() - a.y());
+        const Eigen::Vector3f q = a + s * (b - a);
+        ends[std::size_t(found++)] = {q.x(), q.z()};
+      }
+      if (found < 2) continue;
+      // Does the ray cross segment ends[0]..ends[1]?
+      const Eigen::Vector2f e = ends[1] - ends[0], w = ends[0] - origin;
+      const float denom = direction.x() * e.y() - direction.y() * e.x();
+      if (std::abs(denom) < 1e-9f) continue;
+      const float along = (w.x() * e.y() - w.y() * e.x()) / denom;  // on the ray
+      const float at = (w.x() * direction.y() - w.y() * direction.x()) / denom;  // on the segment
+      if (along > 0 && at >= 0 && at < 1) ++count;
+    }
+    return count;
+  }
+
+  const TriangleMesh& mesh_;
+  float bottom_ = 0;
+  std::vector<std::vector<std::uint32_t>> bins_;
+};
+
+}  // namespace
+
+std::vector<std::uint8_t> edgeVertices(const TriangleMesh& mesh) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
+      ++uses[{std::min(a, b), std::max(a, b)}];
+    }
+  std::vector<std::uint8_t> edge(mesh.vertices.size(), 0);
+  for (const auto& [e, n] : uses)
+    if (n == 1) edge[e.first] = edge[e.second] = 1;
+  return edge;
+}
+
+bool insideGarment(const TriangleMesh& garment, const Eigen::Vector3f& p) { return GarmentVolume(garment).contains(p); }
+
+Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer& under, float sigma, unsigned threads) {
+  if (!under.mesh || !under.distance) return fail(ErrorCode::InvalidInput, "penetration: no layer to keep the garment outside of");
+  if (!under.covered.empty() && under.covered.size() != under.mesh->vertices.size())
+    return fail(ErrorCode::InvalidInput, "penetration: the covered-vertex mask does not match the layer");
+  if (!(sigma >= 0)) return fail(ErrorCode::InvalidInput, "penetration: the tolerance sigma must be zero or more");
+  if (Status valid = garment.validate(); !valid) return fail(valid.error());
+  const std::vector<std::uint8_t> edge = edgeVertices(garment);
+  PenetrationReport report;
+
+  // Eq. 6-21: to sigma outside, across only for an edge vertex.
+  auto moveTo = [&](std::uint32_t v, Eigen::Vector3f target) {
+    if (edge[v]) target.y() = garment.vertices[v].y();
+    garment.vertices[v] = target;
+  };
+  std::atomic<std::size_t> moved{0};
+  std::vector<float> depth(garment.vertices.size(), 0);
+  (void)parallelFor(garment.vertices.size(), threads, [&](std::size_t v) -> Status {
+    const auto side = sideOf(*under.mesh, *under.distance, garment.vertices[v]);
+    if (!side || side->distance >= sigma) return {};
+    depth[v] = std::max(0.0f, -side->distance);
+    moveTo(std::uint32_t(v), side->point + sigma * side->normal);
+    ++moved;
+    return {};
+  });
+  report.garmentVerticesMoved = moved;
+  report.deepestMm = depth.empty() ? 0 : *std::ranges::max_element(depth);
+
+  // The layer's vertices outside the garment (poking through it) push its nearest triangle out.
+  const AxisAlignedBox span = garment.bounds();
+  std::mutex merge;
+  for (int pass = 0; pass < throughPasses; ++pass) {
+    const GarmentVolume volume(garment);
+    auto query = MeshDistanceQuery::create(garment);
+    if (!query) return fail(query.error());
+    std::vector<std::pair<std::uint32_t, Eigen::Vector3f>> pushes;
+    (void)parallelFor(under.mesh->vertices.size(), threads, [&](std::size_t i) -> Status {
+      const Eigen::Vector3f& p = under.mesh->vertices[i];
+      if (p.y() < span.min.y() || p.y() > span.max.y() || (!under.covered.empty() && !under.covered[i])) return {};
+      const ClosestPoint c = query->closest(p);
+      if (c.triangle == ClosestPoint::kNoTriangle || c.distance > maxPokeMm) return {};
+      const Eigen::Vector3f n = faceNormal(garment, c.triangle);
+      // Well inside the nearest triangle is inside the garment; only the rest need the volume's vote.
+      if ((p - c.point).dot(n) <= -sigma || volume.contains(p)) return {};
+      const Eigen::Vector3f by = (std::max(0.0f, (p - c.point).dot(n)) + sigma) * n;
+      std::lock_guard lock(merge);
+      for (std::uint32_t v : garment.triangles[c.triangle]) pushes.emplace_back(v, by);
+      return {};
+    });
+    if (pushes.empty()) break;
+    report.layerVerticesThrough += pushes.size() / 3;
+    // Each garment vertex moves by the largest push it was given.
+    std::vector<Eigen::Vector3f> largest(garment.vertices.size(), Eigen::Vector3f::Zero());
+    for (const auto& [v, by] : pushes)
+      if (by.squaredNorm() > largest[v].squaredNorm()) largest[v] = by;
+    for (std::uint32_t v = 0; v < garment.vertices.size(); ++v)
+      if (largest[v].squaredNorm() > 0) moveTo(v, garment.vertices[v] + largest[v]);
+  }
+  return report;
+}
+
+}  // namespace scanstation::garment
