@@ -47,15 +47,18 @@ Result<MeshEdges> buildMeshEdges(const TriangleMesh& mesh) {
   const auto lowOf = [&](std::uint32_t h) { return std::min(fromOf(mesh, h), toOf(mesh, h)); };
   const auto highOf = [&](std::uint32_t h) { return std::max(fromOf(mesh, h), toOf(mesh, h)); };
 
-  // Half-edges bucketed under their smaller end (a counting sort).
+  // Half-edges bucketed under their smaller end (a counting sort), each as (larger end << 32 | id)
+  // so that sorting a bucket groups an edge's half-edges with no lookups.
   std::vector<std::uint32_t> first(vertexCount + 1, 0);
   for (std::uint32_t h = 0; h < halfEdgeCount; ++h) ++first[lowOf(h) + 1];
   std::partial_sum(first.begin(), first.end(), first.begin());
-  std::vector<std::uint32_t> bucketed(halfEdgeCount);
+  std::vector<std::uint64_t> bucketed(halfEdgeCount);
   {
     std::vector<std::uint32_t> next(first.begin(), first.end() - 1);
-    for (std::uint32_t h = 0; h < halfEdgeCount; ++h) bucketed[next[lowOf(h)]++] = h;
+    for (std::uint32_t h = 0; h < halfEdgeCount; ++h) bucketed[next[lowOf(h)]++] = std::uint64_t{highOf(h)} << 32 | h;
   }
+  const auto high = [](std::uint64_t entry) { return static_cast<std::uint32_t>(entry >> 32); };
+  const auto id = [](std::uint64_t entry) { return static_cast<std::uint32_t>(entry); };
 
   // Within a bucket (a handful of half-edges), those with the same larger end are one edge.
   MeshEdges edges;
@@ -64,18 +67,19 @@ Result<MeshEdges> buildMeshEdges(const TriangleMesh& mesh) {
   edges.opposite.reserve(edges.ends.capacity());
   for (std::size_t v = 0; v < vertexCount; ++v) {
     const auto begin = bucketed.begin() + first[v], end = bucketed.begin() + first[v + 1];
-    std::sort(begin, end, [&](std::uint32_t a, std::uint32_t b) { return highOf(a) < highOf(b); });
+    std::sort(begin, end);
     for (auto run = begin; run != end;) {
       auto runEnd = run;
-      while (runEnd != end && highOf(*runEnd) == highOf(*run)) ++runEnd;
+      while (runEnd != end && high(*runEnd) == high(*run)) ++runEnd;
       if (runEnd - run > 2)
-        return fail(ErrorCode::InvalidInput, "edge " + std::to_string(v) + "-" + std::to_string(highOf(*run)) +
+        return fail(ErrorCode::InvalidInput, "edge " + std::to_string(v) + "-" + std::to_string(high(*run)) +
                                                  " is shared by " + std::to_string(runEnd - run) +
                                                  " triangles (non-manifold)");
       const auto e = static_cast<std::uint32_t>(edges.ends.size());
-      edges.ends.push_back({static_cast<std::uint32_t>(v), highOf(*run)});
-      edges.opposite.push_back({oppositeOf(mesh, *run), runEnd - run == 2 ? oppositeOf(mesh, run[1]) : kNoVertex});
-      for (auto h = run; h != runEnd; ++h) edges.ofHalfEdge[*h] = e;
+      edges.ends.push_back({static_cast<std::uint32_t>(v), high(*run)});
+      edges.opposite.push_back(
+          {oppositeOf(mesh, id(*run)), runEnd - run == 2 ? oppositeOf(mesh, id(run[1])) : kNoVertex});
+      for (auto h = run; h != runEnd; ++h) edges.ofHalfEdge[id(*h)] = e;
       run = runEnd;
     }
   }
