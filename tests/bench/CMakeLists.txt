@@ -25,3 +25,8 @@ add_executable(scanstation_body_bench body_bench.cpp)
 target_compile_definitions(scanstation_body_bench PRIVATE SCANSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(scanstation_body_bench PRIVATE scanstation_scan_fixtures scanstation_poisson_baseline scanstation::body
   scanstation::io benchmark::benchmark scanstation_warnings)
+
+# Garment mesh refinement: HC smoothing and Loop subdivision of a garment-sized sleeve.
+add_executable(scanstation_refinement_bench refinement_bench.cpp)
+target_include_directories(scanstation_refinement_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/mesh)
+target_link_libraries(scanstation_refinement_bench PRIVATE scanstation::mesh benchmark::benchmark scanstation_warnings)
