@@ -10,7 +10,6 @@
 
 #include <cmath>
 #include <numbers>
-#include <numeric>
 #include <string>
 
 #include "mesh_edges.hpp"
@@ -141,8 +140,7 @@ Result<SubdividedMesh> loopSubdivide(const TriangleMesh& mesh, int levels, LoopB
     return fail(ErrorCode::InvalidInput, "loop subdivision: " + std::to_string(topology.nonManifoldVertices) +
                                              " vertices whose triangles do not form one fan (non-manifold)");
 
-  SubdividedMesh result{mesh, std::vector<std::uint32_t>(mesh.triangles.size())};
-  std::iota(result.faceOrigin.begin(), result.faceOrigin.end(), std::uint32_t{0});
+  SubdividedMesh result{mesh, {}};
   LoopWeights weights;
   TriangleMesh fine;
   for (int level = 0; level < levels; ++level) {
@@ -152,10 +150,12 @@ Result<SubdividedMesh> loopSubdivide(const TriangleMesh& mesh, int levels, LoopB
     if (auto refined = refineOnce(result.mesh, *edges, boundary, weights, fine); !refined)
       return fail(refined.error().context(where));
     std::swap(result.mesh, fine);
-    std::vector<std::uint32_t> origin(4 * result.faceOrigin.size());
-    for (std::size_t f = 0; f < origin.size(); ++f) origin[f] = result.faceOrigin[f / 4];
-    result.faceOrigin = std::move(origin);
   }
+  // Each level puts triangle f's children at 4 f .. 4 f + 3, so triangle t of the result lies in
+  // input triangle t / 4^levels.
+  result.faceOrigin.resize(result.mesh.triangles.size());
+  for (std::size_t t = 0; t < result.faceOrigin.size(); ++t)
+    result.faceOrigin[t] = static_cast<std::uint32_t>(t >> (2 * levels));
   return result;
 }
 
