@@ -85,6 +85,18 @@ TEST(MeshSmoothing, BoundaryAndMaskedVerticesStayExactlyPut) {
   EXPECT_NE(mesh.vertices[10 * 96], input.vertices[10 * 96]);
 }
 
+TEST(MeshSmoothing, AlphaPullsTowardTheInput) {
+  // alpha = 1 measures each push-back from the input rather than from the last iteration, so over
+  // many iterations the vertices drift less far from where they started.
+  const TriangleMesh input = openTube({.radialNoiseMm = 1.0f});
+  TriangleMesh followLast = input, pullToInput = input;
+  const auto last = smoothMesh(followLast, {.iterations = 20, .alpha = 0});
+  const auto pulled = smoothMesh(pullToInput, {.iterations = 20, .alpha = 1});
+  ASSERT_TRUE(last && pulled);
+  EXPECT_LT(radialRms(pullToInput, 150), radialRms(input, 150));  // still smooths
+  EXPECT_LT(pulled->maxDisplacementMm, 0.9f * last->maxDisplacementMm);
+}
+
 TEST(MeshSmoothing, MeshWithoutTrianglesIsANoOp) {
   TriangleMesh mesh;
   mesh.vertices = {{1, 2, 3}};
