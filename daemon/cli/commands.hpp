@@ -53,6 +53,21 @@ struct BodyArguments {
 };
 int runBody(const BodyArguments& args);
 
+struct GarmentsArguments {
+  std::optional<std::filesystem::path> body;  // a body folder: the edges' defaults and ranges on it
+};
+int runGarments(const GarmentsArguments& args);
+
+struct DressArguments {
+  std::filesystem::path body;  // a body folder from `body`
+  std::string garment;
+  std::vector<std::string> parameters;  // NAME=VALUE
+  std::vector<std::string> strokes;     // EDGE=X,Y:X,Y...
+  std::optional<std::filesystem::path> layerOver;
+  std::filesystem::path out;
+};
+int runDress(const DressArguments& args);
+
 // "scanstation <command>: <message>" on stderr; returns the exit code for failures.
 int reportError(std::string_view command, std::string_view message);
 

@@ -47,6 +47,19 @@ int main(int argc, char** argv) {
   bodyCommand->add_option("--tolerance", body.tolerances, "sampling tolerance of a part, PART=TAU (repeatable; e.g. arms=0.2)");
   bodyCommand->add_option("--threads", body.threads, "worker threads (default: one per core)");
 
+  GarmentsArguments garments;
+  auto* garmentsCommand = app.add_subcommand("garments", "list the garment library with each garment's parameters, defaults and ranges");
+  garmentsCommand->add_option("--body", garments.body, "a body folder: the defaults and ranges on that body");
+
+  DressArguments dress;
+  auto* dressCommand = app.add_subcommand("dress", "fit a library garment on a body (garment.ply, garment.json)");
+  dressCommand->add_option("body", dress.body, "body folder from `body`")->required();
+  dressCommand->add_option("--garment", dress.garment, "the garment's name (see `garments`)")->required();
+  dressCommand->add_option("--param", dress.parameters, "a parameter, NAME=VALUE (repeatable; e.g. ease=25)");
+  dressCommand->add_option("--stroke", dress.strokes, "an edge set by a level stroke on the body, EDGE=X,Y:X,Y... in front-view mm (repeatable)");
+  dressCommand->add_option("--layer-over", dress.layerOver, "a garment folder from `dress`: the new garment is worn over it");
+  dressCommand->add_option("--out", dress.out, "new output folder (must not exist)")->required();
+
   InspectArguments inspect;
   auto* inspectCommand = app.add_subcommand("inspect", "validate a recording (or a rig definition) and summarise it");
   inspectCommand->add_option("path", inspect.path, "recording folder, or rig definition (.toml)")->required();
@@ -62,5 +75,7 @@ int main(int argc, char** argv) {
   if (*captureCommand) return runCapture(capture);
   if (*processCommand) return runProcess(process);
   if (*bodyCommand) return runBody(body);
+  if (*garmentsCommand) return runGarments(garments);
+  if (*dressCommand) return runDress(dress);
   return runInspect(inspect);
 }

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
+#include "scanstation/body/body_files.hpp"
 #include "scanstation/common/files.hpp"
 
 namespace scanstation::body {
@@ -111,24 +112,7 @@ std::string semanticToJson(const SemanticBody& body) {
   return doc.dump(1) + "\n";
 }
 
-std::string bodyToPly(const BodySurface& surface) {
-  std::string header = "ply\nformat binary_little_endian 1.0\ncomment scanstation-body version 1\n";
-  for (std::size_t p = 0; p < bodyPartCount; ++p) header += "comment part " + std::to_string(p) + " " + std::string(partName(BodyPart(p))) + "\n";
-  header += "element vertex " + std::to_string(surface.mesh.vertices.size()) +
-            "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(surface.mesh.triangles.size()) +
-            "\nproperty list uchar uint vertex_indices\nproperty uchar part\nend_header\n";
-  std::string out = header;
-  out.reserve(header.size() + surface.mesh.vertices.size() * 12 + surface.mesh.triangles.size() * 14);
-  auto append = [&](const void* data, std::size_t size) { out.append(static_cast<const char*>(data), size); };
-  for (const Eigen::Vector3f& v : surface.mesh.vertices) append(v.data(), 12);  // little-endian hosts only, as the reader
-  for (std::size_t f = 0; f < surface.mesh.triangles.size(); ++f) {
-    const std::uint8_t three = 3, part = std::uint8_t(surface.faceParts[f]);
-    append(&three, 1);
-    append(surface.mesh.triangles[f].data(), 12);
-    append(&part, 1);
-  }
-  return out;
-}
+std::string bodyToPly(const BodySurface& surface) { return labelledMeshToPly(surface.mesh, surface.faceParts, "scanstation-body"); }
 
 Status writeSemanticBody(const SemanticBody& body, const std::filesystem::path& dir) {
   auto out = StagingDirectory::create(dir);

@@ -1,17 +1,18 @@
 #include "scanstation/garment/dress_form.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-
-#include "scanstation/body/slice_stack.hpp"
 
 namespace scanstation::garment {
 
 namespace {
 
-Result<BodyLevels> levelsOf(const body::SemanticBody& body) {
-  const body::Segmentation& seg = body.segmentation;
-  const body::Measurements& m = body.measurements;
+constexpr std::size_t partVotes = 16;  // points of a contour whose nearest faces name its part
+
+}  // namespace
+
+Result<BodyLevels> bodyLevels(const body::KeyLevels& k, const body::Measurements& m) {
   const body::Girth* waist = m.girth("waist");
   const body::Girth* chest = m.girth("chest");
   const body::Landmark* leftWrist = m.landmark("left_wrist");
@@ -21,49 +22,47 @@ Result<BodyLevels> levelsOf(const body::SemanticBody& body) {
   if (!waist || !chest || !leftWrist || !rightWrist || !leftAnkle || !rightAnkle)
     return fail(ErrorCode::InvalidInput, "the body lacks the waist, chest, wrists or ankles that garments are placed by");
   BodyLevels l;
-  l.floor = seg.floorY;
-  l.stature = seg.stature();
-  l.crotch = seg.crotchY;
+  l.floor = k.floor;
+  l.stature = k.crown - k.floor;
+  l.crotch = k.crotch;
   l.waist = waist->point.y();
   l.chest = chest->point.y();
-  l.armpit = std::min(seg.armpitY[body::Left], seg.armpitY[body::Right]);
-  l.neck = seg.neckY;
+  l.armpits = k.armpit;
+  l.armpit = std::min(k.armpit[body::Left], k.armpit[body::Right]);
+  l.neck = k.neck;
   l.wrist = std::max(leftWrist->position.y(), rightWrist->position.y());
   l.ankle = std::max(leftAnkle->position.y(), rightAnkle->position.y());
+  if (!(l.stature > 0 && l.floor < l.ankle && l.ankle < l.crotch && l.crotch < l.waist && l.waist < l.chest && l.chest < l.armpit &&
+        l.armpit < l.neck && l.wrist < l.armpit))
+    return fail(ErrorCode::InvalidInput, "the body's levels are out of order (floor, ankle, crotch, waist, chest, armpit, neck; wrist under the armpit)");
   return l;
 }
 
-}  // namespace
-
-DressForm::DressForm(const body::SemanticBody& body, std::unique_ptr<body::SurfaceSections> sections, MeshDistanceQuery distance,
+DressForm::DressForm(const body::BodySurface& surface, std::unique_ptr<body::SurfaceSections> sections, MeshDistanceQuery distance,
                      BodyLevels levels)
-    : body_(&body), sections_(std::move(sections)), distance_(std::move(distance)), levels_(levels) {}
+    : surface_(&surface), sections_(std::move(sections)), distance_(std::move(distance)), levels_(levels) {}
 
-Result<DressForm> DressForm::create(const body::SemanticBody& body) {
-  auto levels = levelsOf(body);
-  if (!levels) return fail(levels.error());
-  if (body.stack.slices.empty() || body.stack.spacing <= 0) return fail(ErrorCode::InvalidInput, "the body has no sections");
-  auto sections = body::meshSections(body.surface.mesh);
+Result<DressForm> DressForm::create(const body::BodySurface& surface, const BodyLevels& levels) {
+  if (surface.faceParts.size() != surface.mesh.triangles.size() || surface.vertexParts.size() != surface.mesh.vertices.size())
+    return fail(ErrorCode::InvalidInput, "the body's surface lacks its parts");
+  auto sections = body::meshSections(surface.mesh);
   if (!sections) return fail(sections.error());
-  auto distance = MeshDistanceQuery::create(body.surface.mesh);
+  auto distance = MeshDistanceQuery::create(surface.mesh);
   if (!distance) return fail(distance.error());
-  return DressForm(body, std::move(*sections), std::move(*distance), *levels);
+  return DressForm(surface, std::move(*sections), std::move(*distance), levels);
 }
 
 std::vector<PartContour> DressForm::sectionAt(float y) const {
-  const body::SliceStack& stack = body_->stack;
-  const float first = stack.slices.front().y;
-  const auto nearest = std::size_t(std::clamp(std::lround((y - first) / stack.spacing), 0L, long(stack.slices.size()) - 1));
   std::vector<PartContour> out;
   for (body::Contour& contour : sections_->section(body::SectionPlane::horizontal(y))) {
-    // The part of the body's own section it overlaps, at the nearest slice or the ones beside it.
-    for (std::size_t k : {nearest, nearest > 0 ? nearest - 1 : nearest, std::min(nearest + 1, stack.slices.size() - 1)}) {
-      const auto& slice = stack.slices[k].contours;
-      const auto hit = std::ranges::find_if(slice, [&](const body::Contour& c) { return body::contoursOverlap(c, contour); });
-      if (hit == slice.end()) continue;
-      out.push_back({body_->segmentation.parts[k][std::size_t(hit - slice.begin())], std::move(contour)});
-      break;
+    std::array<std::size_t, body::bodyPartCount> votes{};
+    for (std::size_t i = 0; i < partVotes; ++i) {
+      const body::Point2& q = contour.points[i * contour.size() / partVotes];
+      const ClosestPoint c = distance_.closest({q.y(), y, q.x()});
+      if (c.triangle != ClosestPoint::kNoTriangle) ++votes[std::size_t(surface_->faceParts[c.triangle])];
     }
+    const auto part = body::BodyPart(std::ranges::max_element(votes) - votes.begin());
+    out.push_back({part, std::move(contour)});
   }
   return out;
 }

@@ -68,7 +68,7 @@ std::vector<ParameterSpec> garmentParameters(const GarmentSpec& garment, const B
                                                            : "height of the leg hems; default just above the ankles, up to 0.04 H below the crotch",
                        garment.kind == GarmentKind::Shorts ? b.crotch - 0.12f * H : b.ankle + 0.01f * H, b.floor + 0.02f * H, b.crotch - 0.04f * H));
   }
-  out.push_back({"density", ParameterKind::Density, "levels", "mesh density: Loop subdivision levels over the coarse pattern", 2, 0, 3});
+  out.push_back({"density", ParameterKind::Density, "levels", "mesh density: Loop subdivision levels over the coarse pattern (each 4 times the triangles)", 1, 0, 3});
   return out;
 }
 

@@ -47,9 +47,8 @@ class PatternMaker {
     top_ = spec_.kind == GarmentKind::TShirt || spec_.kind == GarmentKind::LongSleevedTop;
     const float low = top_ ? std::min(p_.at("hem"), p_.at("sleeve")) : p_.at("leg_hem");
     const float high = top_ ? p_.at("neckline") : p_.at("waist");
-    const auto& seg = form_.body().segmentation;
     std::vector<float> keys{low, high, b.chest, b.crotch - 3, b.crotch + 3};
-    for (float armpit : seg.armpitY) keys.insert(keys.end(), {armpit - 3, armpit + 3});
+    for (float armpit : b.armpits) keys.insert(keys.end(), {armpit - 3, armpit + 3});
     if (top_) keys.insert(keys.end(), {p_.at("hem"), p_.at("sleeve")});
     if (spec_.kind == GarmentKind::LooseTrousers || spec_.kind == GarmentKind::Shorts) {
       templateY_ = b.crotch - 0.02f * b.stature;
@@ -76,7 +75,8 @@ class PatternMaker {
           if (continues(parts[k][a], parts[k + 1][c])) stack.links[k].push_back({a, c});
     body::WovenRings woven = body::weaveRings(stack, body::RingEnds::Open);
     if (woven.mesh.triangles.empty()) return fail(ErrorCode::InvalidInput, fmt::format("{}: no surface could be woven", spec_.name));
-    Garment garment{spec_.name, p_, spec_.colour, std::move(woven.mesh), {}};
+    Garment garment{spec_.name, p_, spec_.colour, std::move(woven.mesh), {}, {}};
+    for (const body::RingPoint& o : woven.origins) garment.hanging.push_back(top_ && stack.levels[o.level].y == b.chest);
     // A triangle covers the part of its lower ring: where a sleeve joins the shoulders, the
     // triangles rising from the sleeve are the sleeve's.
     for (const auto& t : garment.mesh.triangles) {
@@ -178,7 +178,7 @@ bool coversPart(const GarmentSpec& spec, const Parameters& p, BodyPart part, flo
 }
 
 std::vector<std::uint8_t> coveredVertices(const DressForm& form, const GarmentSpec& spec, const Parameters& parameters) {
-  const body::BodySurface& surface = form.body().surface;
+  const body::BodySurface& surface = form.surface();
   std::vector<std::uint8_t> covered(surface.mesh.vertices.size(), 0);
   for (std::size_t v = 0; v < covered.size(); ++v) {
     // Within a millimetre of an edge, the edge is where the garment stops: not covered.

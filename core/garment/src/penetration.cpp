@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <map>
 #include <mutex>
 #include <optional>
 
@@ -109,19 +108,31 @@ class GarmentVolume {
 }  // namespace
 
 std::vector<std::uint8_t> edgeVertices(const TriangleMesh& mesh) {
-  std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
+  // Each undirected edge as one sorted key; an edge that appears once is on an opening.
+  std::vector<std::uint64_t> edges;
+  edges.reserve(mesh.triangles.size() * 3);
   for (const auto& t : mesh.triangles)
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
-      ++uses[{std::min(a, b), std::max(a, b)}];
+      edges.push_back(std::uint64_t(std::min(a, b)) << 32 | std::max(a, b));
     }
+  std::ranges::sort(edges);
   std::vector<std::uint8_t> edge(mesh.vertices.size(), 0);
-  for (const auto& [e, n] : uses)
-    if (n == 1) edge[e.first] = edge[e.second] = 1;
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i == 1) edge[edges[i] >> 32] = edge[edges[i] & 0xffffffffu] = 1;
+    i = j;
+  }
   return edge;
 }
 
-bool insideGarment(const TriangleMesh& garment, const Eigen::Vector3f& p) { return GarmentVolume(garment).contains(p); }
+std::vector<std::uint8_t> insideVolume(const TriangleMesh& mesh, const std::vector<Eigen::Vector3f>& points) {
+  const GarmentVolume volume(mesh);
+  std::vector<std::uint8_t> inside(points.size(), 0);
+  for (std::size_t i = 0; i < points.size(); ++i) inside[i] = volume.contains(points[i]);
+  return inside;
+}
 
 Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer& under, float sigma, unsigned threads) {
   if (!under.mesh || !under.distance) return fail(ErrorCode::InvalidInput, "penetration: no layer to keep the garment outside of");

@@ -81,8 +81,8 @@ std::uint32_t otherThan(const std::array<std::uint32_t, 2>& pair, std::uint32_t 
 }
 
 // One level: old vertices (moved) keep their indices, edge e's new vertex is vertexCount + e.
-Status refineOnce(const TriangleMesh& coarse, const MeshEdges& edges, LoopBoundaryRule rule, LoopWeights& weights,
-                  TriangleMesh& fine) {
+Status refineOnce(const TriangleMesh& coarse, const MeshEdges& edges, LoopBoundaryRule rule, const std::vector<std::uint8_t>& fixed,
+                  LoopWeights& weights, TriangleMesh& fine) {
   auto along = boundaryNeighbours(edges);
   if (!along) return fail(along.error());
   const auto& p = coarse.vertices;
@@ -93,8 +93,9 @@ Status refineOnce(const TriangleMesh& coarse, const MeshEdges& edges, LoopBounda
   fine.vertices.reserve(p.size() + edges.ends.size());
   for (std::uint32_t v = 0; v < vertexCount; ++v) {
     const auto neighbours = edges.neighboursOf(v);
-    // Boundary vertices stay: the hem is interpolated. So do vertices on no triangle.
-    if ((*along)[v][0] != kNoVertex || neighbours.empty()) {
+    // Boundary vertices stay: the hem is interpolated. So do vertices on no triangle, and those
+    // the caller fixed.
+    if ((*along)[v][0] != kNoVertex || neighbours.empty() || (v < fixed.size() && fixed[v])) {
       fine.vertices.push_back(p[v]);
       continue;
     }
@@ -130,8 +131,11 @@ Status refineOnce(const TriangleMesh& coarse, const MeshEdges& edges, LoopBounda
 
 }  // namespace
 
-Result<SubdividedMesh> loopSubdivide(const TriangleMesh& mesh, int levels, LoopBoundaryRule boundary) {
+Result<SubdividedMesh> loopSubdivide(const TriangleMesh& mesh, int levels, LoopBoundaryRule boundary, const std::vector<std::uint8_t>& fixed) {
   if (auto valid = checkLevels(mesh, levels); !valid) return fail(valid.error());
+  if (!fixed.empty() && fixed.size() != mesh.vertices.size())
+    return fail(ErrorCode::InvalidInput, "loop subdivision: " + std::to_string(fixed.size()) + " fixed flags for " +
+                                             std::to_string(mesh.vertices.size()) + " vertices");
   auto edges = detail::buildMeshEdges(mesh);
   if (!edges) return fail(edges.error().context("loop subdivision"));
   // A vertex where two fans touch has no one ring for the vertex mask. Levels keep manifoldness,
@@ -147,7 +151,7 @@ Result<SubdividedMesh> loopSubdivide(const TriangleMesh& mesh, int levels, LoopB
     const std::string where = "loop subdivision, level " + std::to_string(level + 1);
     if (level > 0) edges = detail::buildMeshEdges(result.mesh);
     if (!edges) return fail(edges.error().context(where));
-    if (auto refined = refineOnce(result.mesh, *edges, boundary, weights, fine); !refined)
+    if (auto refined = refineOnce(result.mesh, *edges, boundary, fixed, weights, fine); !refined)
       return fail(refined.error().context(where));
     std::swap(result.mesh, fine);
   }

@@ -6,7 +6,8 @@
 #include <memory>
 #include <vector>
 
-#include "scanstation/body/semantic_body.hpp"
+#include "scanstation/body/body_files.hpp"
+#include "scanstation/body/body_surface.hpp"
 #include "scanstation/body/surface_sections.hpp"
 #include "scanstation/mesh/mesh_distance.hpp"
 
@@ -20,23 +21,26 @@ struct PartContour {
 // Heights (mm, world Y) of the features garments are placed by.
 struct BodyLevels {
   float floor = 0, stature = 0, crotch = 0, waist = 0, chest = 0, armpit = 0, neck = 0, wrist = 0, ankle = 0;
+  std::array<float, 2> armpits{};  // left, right: where each arm joins the shoulders
 };
+// From the body's key levels and its measurements' waist, chest, wrists and ankles.
+Result<BodyLevels> bodyLevels(const body::KeyLevels& levels, const body::Measurements& measurements);
 
 class DressForm {
  public:
-  static Result<DressForm> create(const body::SemanticBody& body);
+  // `surface` (with its face and vertex parts) must outlive the form.
+  static Result<DressForm> create(const body::BodySurface& surface, const BodyLevels& levels);
 
-  const body::SemanticBody& body() const { return *body_; }
+  const body::BodySurface& surface() const { return *surface_; }
   const BodyLevels& levels() const { return levels_; }
   const MeshDistanceQuery& distance() const { return distance_; }
-  // The surface's exact contours at height y, each with the part the body's own section there
-  // has; contours of no part (none in a woven body) are left out.
+  // The surface's exact contours at height y, each with the part most of its faces there have.
   std::vector<PartContour> sectionAt(float y) const;
 
  private:
-  DressForm(const body::SemanticBody& body, std::unique_ptr<body::SurfaceSections> sections, MeshDistanceQuery distance,
+  DressForm(const body::BodySurface& surface, std::unique_ptr<body::SurfaceSections> sections, MeshDistanceQuery distance,
             BodyLevels levels);
-  const body::SemanticBody* body_;
+  const body::BodySurface* surface_;
   std::unique_ptr<body::SurfaceSections> sections_;
   MeshDistanceQuery distance_;
   BodyLevels levels_;

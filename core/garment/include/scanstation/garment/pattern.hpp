@@ -21,6 +21,9 @@ struct Garment {
   std::array<float, 4> colour{0.8f, 0.8f, 0.8f, 1.0f};
   TriangleMesh mesh;
   std::vector<body::BodyPart> faceParts;  // per triangle: the body part it covers (a sleeve: the arm's)
+  // Per vertex: on a ring at a level the garment hangs from (a top: the bust), which refinement
+  // keeps in place so that smoothing and subdivision do not take in the girth there.
+  std::vector<std::uint8_t> hanging;
 };
 
 // `parameters` as resolveParameters gives them (every one present and in range).

@@ -36,8 +36,9 @@ struct PenetrationReport {
 // the shirt's flank, and an arm just outside the one is inside the other. `threads` 0: one per core.
 Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer& under, float sigmaMm, unsigned threads = 0);
 
-// Whether p is inside the garment's volume (the garment closed over its level openings).
-bool insideGarment(const TriangleMesh& garment, const Eigen::Vector3f& p);
+// Which of `points` are inside the volume of `mesh` (a garment, closed over its level openings;
+// or a closed body).
+std::vector<std::uint8_t> insideVolume(const TriangleMesh& mesh, const std::vector<Eigen::Vector3f>& points);
 
 // The garment's vertices on its openings' edges.
 std::vector<std::uint8_t> edgeVertices(const TriangleMesh& mesh);

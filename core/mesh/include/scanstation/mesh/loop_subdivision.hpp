@@ -34,12 +34,14 @@ struct SubdividedMesh {
 // way as the one it came from; the input's vertices keep their indices (moved by the vertex mask,
 // or not at all on a boundary), new ones follow. Interior: vertex mask (1 - n beta) v + beta sum of
 // the n neighbours, beta = (5/8 - (3/8 + 1/4 cos(2 pi / n))^2) / n; edge mask 3/8, 3/8, 1/8, 1/8.
+// `fixed` (empty, or a flag per input vertex): vertices that keep their positions at every level,
+// as boundary ones do (a garment's rings at the levels it hangs from).
 // An edge-manifold mesh stays one, with the same boundary loops. levels == 0 returns the input
 // with the identity origin map; a mesh without triangles comes back as it is.
 // Fails with InvalidInput on levels < 0 or a result too large to index in 32 bits, on what
 // TriangleMesh::validate() rejects, on a triangle that repeats a vertex, on an edge shared by three
 // or more triangles and on a vertex whose triangles do not form one fan (non-manifold).
-Result<SubdividedMesh> loopSubdivide(const TriangleMesh& mesh, int levels,
-                                     LoopBoundaryRule boundary = LoopBoundaryRule::Midpoint);
+Result<SubdividedMesh> loopSubdivide(const TriangleMesh& mesh, int levels, LoopBoundaryRule boundary = LoopBoundaryRule::Midpoint,
+                                     const std::vector<std::uint8_t>& fixed = {});
 
 }  // namespace scanstation

@@ -1,0 +1,248 @@
+// The garment library fitted on the semantic bodies of tests/data (built from their meshes):
+// every garment an edge-manifold surface whose only boundaries are its openings, each opening at
+// its edge's height; nothing of it inside the body, and nothing of the body through it; a
+// T-shirt's chest girth the body's plus 2 pi times the ease; a length stroke moves its edge to
+// its height; smoothing keeps the girth; a T-shirt worn over trousers stays outside them.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <optional>
+
+#include "scanstation/body/semantic_body.hpp"
+#include "scanstation/garment/fit.hpp"
+#include "scanstation/garment/length_stroke.hpp"
+#include "scanstation/io/mesh_obj.hpp"
+#include "scanstation/mesh/mesh_smoothing.hpp"
+#include "scanstation/mesh/mesh_topology.hpp"
+
+namespace scanstation::garment {
+namespace {
+
+struct FittingBody {
+  body::SemanticBody body;
+  BodyLevels levels;
+  std::optional<DressForm> form;
+};
+
+FittingBody& fittingBody(const std::string& name) {
+  static std::map<std::string, FittingBody> bodies;
+  auto found = bodies.find(name);
+  if (found != bodies.end()) return found->second;
+  FittingBody& b = bodies[name];
+  const TriangleMesh mesh = readObj(std::string(SCANSTATION_SOURCE_DIR "/tests/data/bodies/") + name + "/body.obj").value();
+  b.body = body::buildSemanticBody(*body::meshSections(mesh).value(), {}).value();
+  b.levels = bodyLevels(body::keyLevelsOf(b.body.segmentation), b.body.measurements).value();
+  b.form.emplace(DressForm::create(b.body.surface, b.levels).value());
+  return b;
+}
+
+const GarmentSpec& spec(const std::string& name) { return *findGarment(name).value(); }
+
+// The boundary loops of a mesh, each as its vertices.
+std::vector<std::vector<std::uint32_t>> boundaryLoops(const TriangleMesh& mesh) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) ++uses[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}];
+  std::map<std::uint32_t, std::vector<std::uint32_t>> next;
+  for (const auto& [e, n] : uses)
+    if (n == 1) {
+      next[e.first].push_back(e.second);
+      next[e.second].push_back(e.first);
+    }
+  std::vector<std::vector<std::uint32_t>> loops;
+  std::map<std::uint32_t, bool> seen;
+  for (const auto& [start, _] : next) {
+    if (seen[start]) continue;
+    std::vector<std::uint32_t> loop, todo{start};
+    while (!todo.empty()) {
+      const std::uint32_t v = todo.back();
+      todo.pop_back();
+      if (seen[v]) continue;
+      seen[v] = true;
+      loop.push_back(v);
+      for (std::uint32_t w : next[v]) todo.push_back(w);
+    }
+    loops.push_back(loop);
+  }
+  return loops;
+}
+
+std::vector<float> edgeHeights(const GarmentSpec& g, const Parameters& p) {
+  if (g.kind == GarmentKind::TShirt || g.kind == GarmentKind::LongSleevedTop) return {p.at("hem"), p.at("sleeve"), p.at("sleeve"), p.at("neckline")};
+  return {p.at("leg_hem"), p.at("leg_hem"), p.at("waist")};
+}
+
+// The tape girth of the garment's section through the body's chest girth's point.
+float garmentGirthAt(const TriangleMesh& garment, const body::Girth& at) {
+  const body::SectionPlane plane = body::SectionPlane::through(at.point, at.normal);
+  for (const body::Contour& c : body::meshSections(garment).value()->section(plane))
+    if (body::contains(c.points, plane.project(at.point))) return body::tapeLength(c.points);
+  return 0;
+}
+
+struct Case {
+  std::string body, garment;
+};
+void PrintTo(const Case& c, std::ostream* out) { *out << c.garment << " on " << c.body; }
+
+class FittedGarmentOnBody : public testing::TestWithParam<Case> {};
+
+TEST_P(FittedGarmentOnBody, IsEdgeManifoldWithItsOpeningsAsItsOnlyBoundaryAtTheirHeights) {
+  FittingBody& b = fittingBody(GetParam().body);
+  const GarmentSpec& g = spec(GetParam().garment);
+  const Parameters p = resolveParameters(g, b.levels, {}).value();
+  const FittedGarment fitted = fitGarment(*b.form, g, p).value();
+  const MeshTopologyReport report = analyseTopology(fitted.garment.mesh);
+  EXPECT_EQ(report.nonManifoldEdges, 0u) << report.describe();
+  EXPECT_EQ(report.inconsistentEdges, 0u) << report.describe();
+  EXPECT_EQ(report.degenerateFaces, 0u) << report.describe();
+  EXPECT_EQ(report.components, 1u) << report.describe();
+  EXPECT_EQ(fitted.garment.faceParts.size(), fitted.garment.mesh.triangles.size());
+  // One boundary loop per opening, each level at its edge's height (Loop subdivision and the
+  // penetration response keep edges where they are).
+  std::vector<float> expected = edgeHeights(g, p);
+  const auto loops = boundaryLoops(fitted.garment.mesh);
+  ASSERT_EQ(loops.size(), expected.size());
+  for (const auto& loop : loops) {
+    const float y = fitted.garment.mesh.vertices[loop.front()].y();
+    for (std::uint32_t v : loop) EXPECT_NEAR(fitted.garment.mesh.vertices[v].y(), y, 0.01f);
+    const auto match = std::ranges::find_if(expected, [&](float e) { return std::abs(e - y) < 0.01f; });
+    ASSERT_NE(match, expected.end()) << "an opening at " << y << " mm is at no edge's height";
+    expected.erase(match);
+  }
+}
+
+TEST_P(FittedGarmentOnBody, NothingOfItIsInsideTheBodyAndNothingOfTheBodyPokesThrough) {
+  FittingBody& b = fittingBody(GetParam().body);
+  const GarmentSpec& g = spec(GetParam().garment);
+  const Parameters p = resolveParameters(g, b.levels, {}).value();
+  const FitOptions options;
+  const FittedGarment fitted = fitGarment(*b.form, g, p, nullptr, options).value();
+  const TriangleMesh& mesh = fitted.garment.mesh;
+  const std::vector<std::uint8_t> inBody = insideVolume(b.body.surface.mesh, mesh.vertices);
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    ASSERT_FALSE(inBody[v]) << "garment vertex " << v << " is inside the body";
+    ASSERT_GE(b.form->distance().distance(mesh.vertices[v]), options.sigmaMm - 0.05f) << "garment vertex " << v;
+  }
+  const std::vector<std::uint8_t> covered = coveredVertices(*b.form, g, p);
+  const std::vector<std::uint8_t> inGarment = insideVolume(mesh, b.body.surface.mesh.vertices);
+  std::size_t through = 0;
+  for (std::size_t v = 0; v < covered.size(); ++v) through += covered[v] && !inGarment[v];
+  EXPECT_EQ(through, 0u) << "body vertices outside the garment that covers them";
+}
+
+std::vector<Case> allCases() {
+  std::vector<Case> cases;
+  for (const char* body : {"mh_male_average", "mh_female_average", "mh_male_heavy_older"})
+    for (const GarmentSpec& g : garmentLibrary()) cases.push_back({body, g.name});
+  return cases;
+}
+INSTANTIATE_TEST_SUITE_P(Library, FittedGarmentOnBody, testing::ValuesIn(allCases()),
+                         [](const testing::TestParamInfo<Case>& info) { return info.param.garment + "_on_" + info.param.body; });
+
+class TShirtEase : public testing::TestWithParam<float> {};
+
+TEST_P(TShirtEase, ChestGirthIsTheBodysPlusTwoPiTimesTheEase) {
+  FittingBody& b = fittingBody("mh_male_average");
+  const float ease = GetParam();
+  const Parameters p = resolveParameters(spec("t_shirt"), b.levels, {{"ease", ease}}).value();
+  const FittedGarment fitted = fitGarment(*b.form, spec("t_shirt"), p).value();
+  const body::Girth& chest = *b.body.measurements.girth("chest");
+  const float expected = chest.value + 2 * std::numbers::pi_v<float> * ease;
+  EXPECT_NEAR(garmentGirthAt(fitted.garment.mesh, chest), expected, 0.01f * expected);
+}
+INSTANTIATE_TEST_SUITE_P(Eases, TShirtEase, testing::Values(5.0f, 20.0f, 45.0f));
+
+// HC smoothing (with the ring at the bust, which the top hangs from, held) keeps the girths of
+// the garment elsewhere too: at the waist, where nothing is held.
+TEST(Smoothing, KeepsTheTShirtsGirths) {
+  FittingBody& b = fittingBody("mh_female_average");
+  const Parameters p = resolveParameters(spec("t_shirt"), b.levels, {}).value();
+  Garment pattern = makePattern(*b.form, spec("t_shirt"), p).value();
+  const body::Girth& chest = *b.body.measurements.girth("chest");
+  const body::Girth& waist = *b.body.measurements.girth("waist");
+  const float chestBefore = garmentGirthAt(pattern.mesh, chest), waistBefore = garmentGirthAt(pattern.mesh, waist);
+  ASSERT_GT(waistBefore, 0);
+  SmoothingOptions smoothing;
+  smoothing.fixed.assign(pattern.hanging.begin(), pattern.hanging.end());
+  ASSERT_TRUE(smoothMesh(pattern.mesh, smoothing));
+  EXPECT_NEAR(garmentGirthAt(pattern.mesh, chest), chestBefore, 0.005f * chestBefore);
+  EXPECT_NEAR(garmentGirthAt(pattern.mesh, waist), waistBefore, 0.005f * waistBefore);
+}
+
+TEST(LengthStroke, PutsTheEdgeAtItsHeight) {
+  FittingBody& b = fittingBody("mh_male_average");
+  // A slightly wavy, unevenly sampled level stroke across the hips.
+  const std::vector<body::Point2> stroke{{-180, 901}, {-120, 904}, {-20, 898}, {60, 903}, {190, 899}};
+  const float height = strokeHeight(stroke, *b.form).value();
+  const Parameters p = resolveParameters(spec("t_shirt"), b.levels, {{"hem", height}}).value();
+  const FittedGarment fitted = fitGarment(*b.form, spec("t_shirt"), p).value();
+  float lowest = 1e9f;
+  for (const Eigen::Vector3f& v : fitted.garment.mesh.vertices) lowest = std::min(lowest, v.y());
+  EXPECT_NEAR(lowest, 901.0f, 2.0f);
+}
+
+TEST(LengthStroke, BesideTheBodyOrNotLevelIsRefused) {
+  FittingBody& b = fittingBody("mh_male_average");
+  auto beside = strokeHeight({{400, 900}, {500, 902}}, *b.form);
+  ASSERT_FALSE(beside);
+  EXPECT_NE(beside.error().message.find("misses the body"), std::string::npos) << beside.error().message;
+  auto steep = strokeHeight({{-100, 800}, {100, 1000}}, *b.form);
+  ASSERT_FALSE(steep);
+  EXPECT_NE(steep.error().message.find("not level"), std::string::npos) << steep.error().message;
+  EXPECT_FALSE(strokeHeight({{0, 900}}, *b.form));
+  EXPECT_FALSE(strokeHeight({{0, 900}, {std::nanf(""), 900}}, *b.form));
+}
+
+TEST(Layers, TShirtOverTrousersStaysOutsideThem) {
+  FittingBody& b = fittingBody("mh_male_average");
+  const Parameters trouserParameters = resolveParameters(spec("tight_trousers"), b.levels, {}).value();
+  const FittedGarment trousers = fitGarment(*b.form, spec("tight_trousers"), trouserParameters).value();
+  // The hem well over the waistband.
+  const Parameters shirt = resolveParameters(spec("t_shirt"), b.levels, {{"hem", b.levels.waist - 60}}).value();
+  const FitOptions options;
+  const FittedGarment over = fitGarment(*b.form, spec("t_shirt"), shirt, &trousers.garment, options).value();
+  ASSERT_TRUE(over.under.has_value());
+  const std::vector<std::uint8_t> inTrousers = insideVolume(trousers.garment.mesh, over.garment.mesh.vertices);
+  const auto trousersDistance = MeshDistanceQuery::create(trousers.garment.mesh).value();
+  const float top = trousers.garment.mesh.bounds().max.y();
+  for (std::size_t v = 0; v < over.garment.mesh.vertices.size(); ++v) {
+    const Eigen::Vector3f& q = over.garment.mesh.vertices[v];
+    if (q.y() > top - 1) continue;
+    ASSERT_FALSE(inTrousers[v]) << "shirt vertex " << v << " at " << q.transpose() << " is inside the trousers";
+    ASSERT_GE(trousersDistance.distance(q), options.sigmaMm - 0.05f) << "shirt vertex " << v;
+  }
+}
+
+TEST(Library, HasFiveGarmentsWhoseDefaultsAreInTheirRanges) {
+  FittingBody& b = fittingBody("mh_female_average");
+  EXPECT_GE(garmentLibrary().size(), 5u);
+  for (const GarmentSpec& g : garmentLibrary())
+    for (const ParameterSpec& p : garmentParameters(g, b.levels)) {
+      EXPECT_LE(p.min, p.value) << g.name << " " << p.name;
+      EXPECT_LE(p.value, p.max) << g.name << " " << p.name;
+      EXPECT_FALSE(p.description.empty());
+    }
+}
+
+TEST(Library, UnknownOrOutOfRangeParametersAreRefusedByName) {
+  FittingBody& b = fittingBody("mh_female_average");
+  auto unknown = resolveParameters(spec("shorts"), b.levels, {{"sleeve", 1000}});
+  ASSERT_FALSE(unknown);
+  EXPECT_NE(unknown.error().message.find("no parameter 'sleeve'"), std::string::npos) << unknown.error().message;
+  auto high = resolveParameters(spec("t_shirt"), b.levels, {{"hem", 1700}});
+  ASSERT_FALSE(high);
+  EXPECT_NE(high.error().message.find("hem"), std::string::npos);
+  EXPECT_NE(high.error().message.find("out of range"), std::string::npos);
+  EXPECT_FALSE(resolveParameters(spec("t_shirt"), b.levels, {{"density", 1.5f}}));
+  EXPECT_FALSE(resolveParameters(spec("t_shirt"), b.levels, {{"ease", std::nanf("")}}));
+  auto missing = findGarment("cape");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("t_shirt"), std::string::npos) << "names the garments there are";
+}
+
+}  // namespace
+}  // namespace scanstation::garment
