@@ -72,7 +72,7 @@ Result<garment::Parameters> overrides(const DressArguments& args, const garment:
     const auto edge = std::ranges::find(specs, parsed->first, &garment::ParameterSpec::name);
     if (edge == specs.end() || edge->kind != garment::ParameterKind::Edge)
       return fail(ErrorCode::InvalidInput, fmt::format("--stroke {}: {} has no edge '{}'", s, spec.name, parsed->first));
-    auto height = garment::strokeHeight(parsed->second, form);
+    auto height = garment::strokeHeight(parsed->second, form, edge->across);
     if (!height) return fail(height.error().context("--stroke " + parsed->first));
     out[parsed->first] = *height;
   }

@@ -36,9 +36,13 @@ ParameterSpec ease(std::string name, std::string what, float value, float max) {
   return {std::move(name), ParameterKind::Ease, "mm", std::move(what), value, 0, max};
 }
 
-ParameterSpec edge(std::string name, std::string what, float value, float min, float max) {
-  return {std::move(name), ParameterKind::Edge, "mm", std::move(what), std::clamp(value, min, max), min, max};
+ParameterSpec edge(std::string name, std::string what, float value, float min, float max, std::vector<body::BodyPart> across) {
+  return {std::move(name), ParameterKind::Edge, "mm", std::move(what), std::clamp(value, min, max), min, max, std::move(across)};
 }
+
+using body::BodyPart;
+const std::vector<BodyPart> trunk{BodyPart::Torso, BodyPart::Chest}, arms{BodyPart::LeftArm, BodyPart::RightArm},
+    legs{BodyPart::LeftLeg, BodyPart::RightLeg};
 
 }  // namespace
 
@@ -50,25 +54,26 @@ std::vector<ParameterSpec> garmentParameters(const GarmentSpec& garment, const B
     out.push_back(ease("ease", "distance from the chest and torso to the garment", 20, 100));
     out.push_back(ease("sleeve_ease", "distance from the arm to the sleeve", 15, 80));
     out.push_back(edge("hem", "height of the hem above the floor; default at the hips (crotch + 0.06 H), from the crotch to 0.12 H below the armpit",
-                       b.crotch + 0.06f * H, b.crotch + 0.01f * H, b.armpit - 0.12f * H));
+                       b.crotch + 0.06f * H, b.crotch + 0.01f * H, b.armpit - 0.12f * H, trunk));
     out.push_back(edge("sleeve",
                        longSleeves ? "height of the sleeves' ends; default just above the wrists, up to 0.02 H below the armpit"
                                    : "height of the sleeves' ends; default 0.09 H below the armpit, from the wrists to 0.02 H below the armpit",
-                       longSleeves ? b.wrist + 0.015f * H : b.armpit - 0.09f * H, b.wrist + 0.01f * H, b.armpit - 0.02f * H));
+                       longSleeves ? b.wrist + 0.015f * H : b.armpit - 0.09f * H, b.wrist + 0.01f * H, b.armpit - 0.02f * H, arms));
     out.push_back(edge("neckline", "height of the neckline; default 0.01 H below the neck, down to 0.03 H above the armpit",
-                       b.neck - 0.01f * H, b.armpit + 0.03f * H, b.neck));
+                       b.neck - 0.01f * H, b.armpit + 0.03f * H, b.neck, trunk));
   } else {
     const bool tight = garment.kind == GarmentKind::TightTrousers;
     out.push_back(ease("ease", tight ? "distance from the hips and legs to the garment" : "distance from the hips to the garment", tight ? 8 : 15, 60));
     if (!tight) out.push_back(ease("leg_ease", "distance from the thigh's section below the crotch to the leg swept down from it", 12, 80));
     out.push_back(edge("waist", "height of the waistband; default at the waist, from 0.04 H above the crotch to 0.1 H below the armpit", b.waist,
-                       b.crotch + 0.04f * H, b.armpit - 0.1f * H));
+                       b.crotch + 0.04f * H, b.armpit - 0.1f * H, trunk));
     out.push_back(edge("leg_hem",
                        garment.kind == GarmentKind::Shorts ? "height of the leg hems; default 0.12 H below the crotch, from 0.02 H above the floor to 0.04 H below the crotch"
                                                            : "height of the leg hems; default just above the ankles, up to 0.04 H below the crotch",
-                       garment.kind == GarmentKind::Shorts ? b.crotch - 0.12f * H : b.ankle + 0.01f * H, b.floor + 0.02f * H, b.crotch - 0.04f * H));
+                       garment.kind == GarmentKind::Shorts ? b.crotch - 0.12f * H : b.ankle + 0.01f * H, b.floor + 0.02f * H, b.crotch - 0.04f * H,
+                       legs));
   }
-  out.push_back({"density", ParameterKind::Density, "levels", "mesh density: Loop subdivision levels over the coarse pattern (each 4 times the triangles)", 1, 0, 3});
+  out.push_back({"density", ParameterKind::Density, "levels", "mesh density: Loop subdivision levels over the coarse pattern (each 4 times the triangles)", 1, 0, 3, {}});
   return out;
 }
 

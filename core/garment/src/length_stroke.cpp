@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <string>
 
 namespace scanstation::garment {
 
@@ -12,7 +13,7 @@ constexpr float maxSlope = 0.5f;  // of the stroke's rise over its run: steeper 
 
 }  // namespace
 
-Result<float> strokeHeight(const std::vector<body::Point2>& stroke, const DressForm& form) {
+Result<float> strokeHeight(const std::vector<body::Point2>& stroke, const DressForm& form, const std::vector<body::BodyPart>& parts) {
   if (stroke.size() < 2) return fail(ErrorCode::InvalidInput, "a length stroke needs at least two points");
   float xMin = 1e30f, xMax = -1e30f, yMin = 1e30f, yMax = -1e30f, ySum = 0;
   for (const body::Point2& p : stroke) {
@@ -30,10 +31,12 @@ Result<float> strokeHeight(const std::vector<body::Point2>& stroke, const DressF
   // section's second coordinate).
   for (const PartContour& c : form.sectionAt(y)) {
     const body::Box2 box = body::bounds(c.contour.points);
-    if (xMax >= box.min.y() && xMin <= box.max.y()) return y;
+    if (std::ranges::find(parts, c.part) != parts.end() && xMax >= box.min.y() && xMin <= box.max.y()) return y;
   }
+  std::string names;
+  for (body::BodyPart p : parts) names += (names.empty() ? "" : " or ") + std::string(body::partName(p));
   return fail(ErrorCode::InvalidInput,
-              fmt::format("the length stroke at height {:.0f} mm (x {:.0f} to {:.0f} mm) misses the body", y, xMin, xMax));
+              fmt::format("the length stroke at height {:.0f} mm (x {:.0f} to {:.0f} mm) misses the body's {}", y, xMin, xMax, names));
 }
 
 }  // namespace scanstation::garment

@@ -232,6 +232,46 @@ TEST_F(Cli, BodyRefusesBadInputInOneLine) {
   EXPECT_FALSE(fs::exists(root_ / "b1"));
 }
 
+TEST_F(Cli, GarmentsListsTheLibraryWithItsParameters) {
+  const CommandResult r = run("garments");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  for (const char* garment : {"t_shirt:", "long_sleeved_top:", "tight_trousers:", "loose_trousers:", "shorts:"})
+    EXPECT_NE(r.output.find(garment), std::string::npos) << garment;
+  EXPECT_NE(r.output.find("hem "), std::string::npos);
+  EXPECT_NE(r.output.find("range"), std::string::npos);
+}
+
+TEST_F(Cli, DressFitsTrousersAndATShirtOverThemAndRefusesBadRequests) {
+  const fs::path body = root_ / "dress-body";
+  ASSERT_EQ(run("body " + (kSource / "tests/data/bodies/mh_male_average/body.obj").string() + " --from-mesh --out " + body.string()).exitCode, 0);
+  const fs::path trousers = root_ / "trousers";
+  const CommandResult t = run("dress " + body.string() + " --garment tight_trousers --param ease=10 --out " + trousers.string());
+  ASSERT_EQ(t.exitCode, 0) << t.output;
+  for (const char* file : {"garment.ply", "garment.json"}) EXPECT_TRUE(fs::exists(trousers / file)) << file;
+  const fs::path shirt = root_ / "shirt";
+  const CommandResult s =
+      run("dress " + body.string() + " --garment t_shirt --stroke hem=-150,1000:150,1002 --layer-over " + trousers.string() + " --out " + shirt.string());
+  ASSERT_EQ(s.exitCode, 0) << s.output;
+  const auto json = readFile(shirt / "garment.json");
+  ASSERT_TRUE(json);
+  EXPECT_NE(json->find("\"hem\": 1001.0"), std::string::npos) << *json;
+  EXPECT_NE(json->find("\"worn_over\": \"" + trousers.string()), std::string::npos) << *json;
+
+  expectOneLineFailure(run("dress " + body.string() + " --garment cape --out " + (root_ / "d1").string()), "dress", "unknown garment 'cape'");
+  expectOneLineFailure(run("dress " + body.string() + " --garment t_shirt --param ease=300 --out " + (root_ / "d2").string()), "dress",
+                       "ease = 300.0 mm is out of range");
+  expectOneLineFailure(run("dress " + body.string() + " --garment t_shirt --param ease --out " + (root_ / "d3").string()), "dress",
+                       "expected NAME=VALUE");
+  expectOneLineFailure(run("dress " + body.string() + " --garment t_shirt --stroke hem=500,1000:600,1001 --out " + (root_ / "d4").string()), "dress",
+                       "misses the body");
+  expectOneLineFailure(run("dress " + body.string() + " --garment t_shirt --stroke waist=-100,1000:100,1000 --out " + (root_ / "d5").string()),
+                       "dress", "has no edge 'waist'");
+  expectOneLineFailure(run("dress " + (root_ / "nobody").string() + " --garment t_shirt --out " + (root_ / "d6").string()), "dress", "nobody");
+  expectOneLineFailure(run("dress " + body.string() + " --garment t_shirt --layer-over " + body.string() + " --out " + (root_ / "d7").string()),
+                       "dress", "garment.json");
+  for (const char* d : {"d1", "d2", "d3", "d4", "d5", "d6", "d7"}) EXPECT_FALSE(fs::exists(root_ / d)) << d;
+}
+
 TEST_F(Cli, UsageErrorsExitNonZero) {
   EXPECT_NE(run("").exitCode, 0);
   EXPECT_NE(run("synth --rig x.toml").exitCode, 0);

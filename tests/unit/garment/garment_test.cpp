@@ -177,7 +177,8 @@ TEST(LengthStroke, PutsTheEdgeAtItsHeight) {
   FittingBody& b = fittingBody("mh_male_average");
   // A slightly wavy, unevenly sampled level stroke across the hips.
   const std::vector<body::Point2> stroke{{-180, 901}, {-120, 904}, {-20, 898}, {60, 903}, {190, 899}};
-  const float height = strokeHeight(stroke, *b.form).value();
+  const std::vector<body::BodyPart> trunk{body::BodyPart::Torso};
+  const float height = strokeHeight(stroke, *b.form, trunk).value();
   const Parameters p = resolveParameters(spec("t_shirt"), b.levels, {{"hem", height}}).value();
   const FittedGarment fitted = fitGarment(*b.form, spec("t_shirt"), p).value();
   float lowest = 1e9f;
@@ -187,14 +188,18 @@ TEST(LengthStroke, PutsTheEdgeAtItsHeight) {
 
 TEST(LengthStroke, BesideTheBodyOrNotLevelIsRefused) {
   FittingBody& b = fittingBody("mh_male_average");
-  auto beside = strokeHeight({{400, 900}, {500, 902}}, *b.form);
+  const std::vector<body::BodyPart> trunk{body::BodyPart::Torso};
+  auto beside = strokeHeight({{700, 900}, {800, 902}}, *b.form, trunk);
   ASSERT_FALSE(beside);
-  EXPECT_NE(beside.error().message.find("misses the body"), std::string::npos) << beside.error().message;
-  auto steep = strokeHeight({{-100, 800}, {100, 1000}}, *b.form);
+  EXPECT_NE(beside.error().message.find("misses the body's torso"), std::string::npos) << beside.error().message;
+  // Across a hand hanging at the hips, not the torso: a hem is not set there.
+  const float hand = b.body.measurements.landmark("left_wrist")->position.x();
+  EXPECT_FALSE(strokeHeight({{hand - 20, 900}, {hand + 40, 902}}, *b.form, trunk));
+  auto steep = strokeHeight({{-100, 800}, {100, 1000}}, *b.form, trunk);
   ASSERT_FALSE(steep);
   EXPECT_NE(steep.error().message.find("not level"), std::string::npos) << steep.error().message;
-  EXPECT_FALSE(strokeHeight({{0, 900}}, *b.form));
-  EXPECT_FALSE(strokeHeight({{0, 900}, {std::nanf(""), 900}}, *b.form));
+  EXPECT_FALSE(strokeHeight({{0, 900}}, *b.form, trunk));
+  EXPECT_FALSE(strokeHeight({{0, 900}, {std::nanf(""), 900}}, *b.form, trunk));
 }
 
 TEST(Layers, TShirtOverTrousersStaysOutsideThem) {

@@ -28,6 +28,7 @@ struct ParameterSpec {
   std::string description;   // what it is and, for an edge, where it defaults to and may go
   float value = 0;           // the default on the body asked about
   float min = 0, max = 0;    // the range on that body
+  std::vector<body::BodyPart> across;  // an edge: the parts a stroke that sets it must cross
 };
 
 struct GarmentSpec {
