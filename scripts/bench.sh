@@ -9,3 +9,5 @@ scripts/build.sh
 build/bin/scanstation_bench "$@"
 build/bin/scanstation_cloud_bench "$@"
 build/bin/scanstation_body_bench "$@"
+build/bin/scanstation_refinement_bench "$@"
+build/bin/scanstation_garment_bench "$@"

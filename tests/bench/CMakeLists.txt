@@ -30,3 +30,8 @@ target_link_libraries(scanstation_body_bench PRIVATE scanstation_scan_fixtures s
 add_executable(scanstation_refinement_bench refinement_bench.cpp)
 target_include_directories(scanstation_refinement_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/mesh)
 target_link_libraries(scanstation_refinement_bench PRIVATE scanstation::mesh benchmark::benchmark scanstation_warnings)
+
+# The garment library on a default body: pattern, refinement, penetration.
+add_executable(scanstation_garment_bench garment_bench.cpp)
+target_compile_definitions(scanstation_garment_bench PRIVATE SCANSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(scanstation_garment_bench PRIVATE scanstation::garment scanstation::io benchmark::benchmark scanstation_warnings)
