@@ -10,6 +10,10 @@ packages=(
   # core, simulators and the command-line tool
   libeigen3-dev libembree-dev libpng-dev libssl-dev
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libspdlog-dev
+  # the daemon: HTTP and events, its store, systemd readiness, watchdog and journal
+  libcpp-httplib-dev libsqlite3-dev libsystemd-dev
+  # tests: an independent glTF reader to check the glb writer against
+  libtinygltf-dev
   # tests and benchmarks (PCL is the textbook baseline the cloud benchmark compares against)
   libgtest-dev libgmock-dev libbenchmark-dev libpcl-dev
 )

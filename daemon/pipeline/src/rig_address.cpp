@@ -1,8 +1,8 @@
-#include "rig_address.hpp"
+#include "scanstation/pipeline/rig_address.hpp"
 
 #include "scanstation/simulators/simulated_rig.hpp"
 
-namespace scanstation::cli {
+namespace scanstation {
 
 Result<std::unique_ptr<Rig>> createRig(std::string_view address, std::shared_ptr<Clock> clock) {
   if (address.starts_with("sim:")) {
@@ -12,8 +12,12 @@ Result<std::unique_ptr<Rig>> createRig(std::string_view address, std::shared_ptr
     if (!rig) return fail(rig.error());
     return std::unique_ptr<Rig>(std::move(*rig));
   }
+  if (address == "hardware")
+    return fail(ErrorCode::Unsupported,
+                "rig address 'hardware': the hardware rig is not available yet (no backend in drivers/); "
+                "use sim:RECORDING_FOLDER");
   return fail(ErrorCode::Unsupported, "rig address '" + std::string(address) +
                                           "': unknown backend (this build has sim:RECORDING_FOLDER)");
 }
 
-}  // namespace scanstation::cli
+}  // namespace scanstation
