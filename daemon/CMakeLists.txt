@@ -1,2 +1,4 @@
 add_subdirectory(pipeline)
 add_subdirectory(cli)
+add_subdirectory(server)
+add_subdirectory(scanstationd)

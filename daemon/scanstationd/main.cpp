@@ -1,0 +1,160 @@
+// scanstationd: the scan station's daemon. Its lifecycle, in order: validated config ->
+// logging -> store (settling what a crash interrupted) -> rig -> scan service -> HTTP ->
+// READY -> the loop (signals, watchdog, retention) -> teardown in reverse.
+//
+// Signals are blocked in every thread and taken by the loop alone (sigtimedwait): SIGTERM or
+// SIGINT stops the daemon cleanly; a second one while it stops forces the exit.
+
+#include <signal.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "scanstation/common/logging.hpp"
+#include "scanstation/pipeline/rig_address.hpp"
+#include "scanstation/rig/rig_toml.hpp"
+#include "scanstation/server/config.hpp"
+#include "scanstation/server/event_bus.hpp"
+#include "scanstation/server/http_api.hpp"
+#include "scanstation/server/scan_service.hpp"
+#include "scanstation/server/store.hpp"
+#include "scanstation/server/systemd.hpp"
+
+namespace {
+
+using namespace scanstation;
+using namespace scanstation::server;
+using namespace std::chrono_literals;
+
+int exitWithError(std::string_view message) {
+  std::fprintf(stderr, "scanstationd: %.*s\n", int(message.size()), message.data());
+  return 1;
+}
+
+sigset_t stopSignals() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  return signals;
+}
+
+// The signal that arrived within `timeout`, or 0.
+int waitForSignal(const sigset_t& signals, std::chrono::milliseconds timeout) {
+  const timespec wait{time_t(timeout.count() / 1000), long(timeout.count() % 1000) * 1'000'000};
+  const int signal = sigtimedwait(&signals, nullptr, &wait);
+  return signal > 0 ? signal : 0;
+}
+
+// The rig of the config, checked against the rig definition the config names, if any.
+Result<std::unique_ptr<Rig>> openRig(const DaemonConfig& config) {
+  auto rig = createRig(config.rigBackend, std::make_shared<SteadyClock>());
+  if (!rig) return fail(rig.error().context("rig.backend"));
+  if (config.rigDefinition) {
+    auto definition = loadRigToml(*config.rigDefinition);
+    if (!definition) return fail(definition.error().context("rig.definition"));
+    if (definition->name != (*rig)->definition().name)
+      return fail(ErrorCode::InvalidInput, "rig.definition: " + config.rigDefinition->string() + " is rig '" +
+                                               definition->name + "', but " + config.rigBackend + " is rig '" +
+                                               (*rig)->definition().name + "'");
+  }
+  return rig;
+}
+
+// Every `interval`: the moment has come (and the next is set).
+class Every {
+ public:
+  explicit Every(std::chrono::steady_clock::duration interval) : interval_(interval), next_(now() + interval) {}
+  bool due() {
+    if (now() < next_) return false;
+    next_ = now() + interval_;
+    return true;
+  }
+
+ private:
+  static std::chrono::steady_clock::time_point now() { return std::chrono::steady_clock::now(); }
+  std::chrono::steady_clock::duration interval_;
+  std::chrono::steady_clock::time_point next_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"scanstationd: the scan station's daemon (HTTP API, events and UI; the rig; the store)"};
+  std::filesystem::path configFile = "config/scanstation.toml";
+  ConfigOverrides overrides;
+  app.add_option("--config", configFile, "configuration (TOML; every key is documented in config/scanstation.toml)");
+  app.add_option("--listen", overrides.listen, "HOST:PORT to listen on, overriding server.listen (port 0: any free port)");
+  app.add_option("--data", overrides.dataFolder, "data folder, overriding store.data");
+  app.add_option("--rig", overrides.rigBackend, "rig backend, overriding rig.backend: sim:RECORDING[?faults] or hardware");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  // Before any thread starts, so that every thread inherits the mask and only the loop sees them.
+  const sigset_t signals = stopSignals();
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);  // a client that hangs up is an error on its socket, not the end of us
+
+  auto config = loadConfig(configFile, overrides);
+  if (!config) return exitWithError(config.error().message);
+  if (loggingToJournal()) useJournalForLogs();
+  spdlog::set_level(spdlog::level::from_str(config->logLevel));
+  auto log = logger("daemon");
+
+  auto store = Store::open(config->dataFolder);
+  if (!store) return exitWithError(store.error().message);
+  const RecoveryReport& recovery = (*store)->recovery();
+  if (recovery.interruptedScans + recovery.removedLeftovers > 0)
+    log->warn("store {}: {} interrupted scans marked failed, {} leftovers removed", config->dataFolder.string(),
+              recovery.interruptedScans, recovery.removedLeftovers);
+
+  auto rig = openRig(*config);
+  if (!rig) return exitWithError(rig.error().message);
+  EventBus events;
+  auto scans = ScanService::create(**store, events, std::move(*rig),
+                                   {config->rigBackend, config->frameTimeout, config->retention});
+  if (!scans) return exitWithError(scans.error().message);
+
+  auto http = HttpApi::bind({config->listen, config->maxRequestBytes, config->uiFolder, config->operatorToken}, **scans,
+                            **store, events);
+  if (!http) return exitWithError(http.error().message);
+  (*http)->start();
+  const std::string address = "http://" + config->listen.host + ":" + std::to_string((*http)->port());
+  // On stdout, flushed: what a script (or a test) waits for before it connects.
+  std::printf("listening on %s\n", address.c_str());
+  std::fflush(stdout);
+  log->info("listening on {}, rig {}, data {}", address, config->rigBackend, config->dataFolder.string());
+  notifyReady("listening on " + address);
+
+  // The loop: a signal, or every tick the watchdog and the retention sweep.
+  const auto watchdog = watchdogInterval();
+  const auto tick = std::min<std::chrono::milliseconds>(
+      1000ms, watchdog ? std::chrono::duration_cast<std::chrono::milliseconds>(*watchdog / 2) : 1000ms);
+  Every sweep(std::clamp<std::chrono::steady_clock::duration>(config->retention / 2, 1s, 60s));
+  int signal = 0;
+  while ((signal = waitForSignal(signals, tick)) == 0) {
+    // Only while the worker makes progress: a stuck stage lets systemd restart us.
+    if (watchdog && (*scans)->healthy()) notifyWatchdog();
+    if (sweep.due())
+      if (auto removed = (*scans)->removeExpired(); !removed) log->error("retention: {}", removed.error().message);
+  }
+
+  log->info("signal {}: stopping", signal);
+  notifyStopping();
+  events.close();  // ends the event streams, which would hold the HTTP threads
+  (*http)->stop();
+  (*scans)->requestStop();
+  while (!(*scans)->waitStopped(100ms))
+    if (waitForSignal(signals, 0ms) != 0) {
+      log->warn("second signal: exiting without waiting for the scan");
+      std::_Exit(1);
+    }
+  scans->reset();
+  store->reset();
+  log->info("stopped");
+  return 0;
+}

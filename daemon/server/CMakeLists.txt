@@ -1,0 +1,13 @@
+# scanstationd's parts: config, store, the scan state machine and its worker, the HTTP API
+# and event stream, systemd. httplib, SQLite and libsystemd each stay inside one .cpp.
+find_package(PkgConfig REQUIRED)
+find_package(SQLite3 REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+scanstation_module(NAME server
+  SOURCES src/config.cpp src/scan_record.cpp src/store.cpp src/event_bus.cpp src/access.cpp src/body_glb.cpp
+    src/scan_service.cpp src/http_api.cpp src/systemd.cpp
+  PUBLIC_DEPS scanstation::pipeline scanstation::body
+  PRIVATE_DEPS scanstation::common tomlplusplus::tomlplusplus SQLite::SQLite3 PkgConfig::HTTPLIB PkgConfig::SYSTEMD
+    spdlog::spdlog)
+target_compile_definitions(scanstation_server PRIVATE SCANSTATION_VERSION="${PROJECT_VERSION}")

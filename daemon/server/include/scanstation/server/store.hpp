@@ -1,0 +1,78 @@
+#pragma once
+// The daemon's store, under one data folder: scans.db (SQLite in WAL mode: scans, the
+// customers' access tokens, the audit log) and scans/<id>/, each scan's artefacts, every one
+// written atomically (a stage's folder appears complete or not at all).
+//
+// At open, whatever a crash interrupted is settled: scans still capturing or processing are
+// marked failed ("interrupted by a restart") and lose their files, staging leftovers and
+// folders of no scan are removed. So nothing half-written is ever served.
+//
+// Threads: every call may come from any thread (one connection, one lock).
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scanstation/common/error.hpp"
+#include "scanstation/server/scan_record.hpp"
+
+struct sqlite3;
+
+namespace scanstation::server {
+
+struct AuditEntry {
+  std::int64_t atMs = 0;
+  std::string actor;   // "customer", "operator", "retention", "daemon"
+  std::string action;  // "scan-created", "scan-deleted", ...
+  std::string scanId;
+  std::string detail;
+};
+
+struct RecoveryReport {
+  std::size_t interruptedScans = 0;  // marked failed
+  std::size_t removedLeftovers = 0;  // staging folders, temp files, folders of no scan
+};
+
+class Store {
+ public:
+  static Result<std::unique_ptr<Store>> open(const std::filesystem::path& dataFolder);
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  const RecoveryReport& recovery() const { return recovery_; }
+  const std::filesystem::path& dataFolder() const { return dataFolder_; }
+  std::filesystem::path scanFolder(const std::string& id) const { return dataFolder_ / "scans" / id; }
+
+  // A new scan and, for a customer scan, the SHA-256 of its token.
+  Status insertScan(const ScanRecord& scan, const std::optional<std::string>& tokenHash);
+  Status updateScan(const ScanRecord& scan);
+  Result<std::optional<ScanRecord>> findScan(const std::string& id) const;
+  Result<std::vector<ScanRecord>> listScans() const;  // newest first
+  // The scan that a customer token (its SHA-256) opens, if any.
+  Result<std::optional<std::string>> scanOfToken(const std::string& tokenHash) const;
+  // Every file of the scan, then its rows (the scan and its token).
+  Status deleteScan(const std::string& id);
+  // Every file of the scan, its row kept (a failed scan keeps only its reason).
+  Status removeScanFiles(const std::string& id) const;
+  Status audit(const AuditEntry& entry);
+  Result<std::vector<AuditEntry>> auditLog() const;  // oldest first
+
+ private:
+  Store(std::filesystem::path dataFolder, sqlite3* db);
+  Status execute(const std::string& sql) const;
+  Status recover();
+
+  std::filesystem::path dataFolder_;
+  sqlite3* db_;
+  mutable std::mutex mutex_;
+  RecoveryReport recovery_;
+};
+
+std::int64_t unixMillisecondsNow();
+
+}  // namespace scanstation::server

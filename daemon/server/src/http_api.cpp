@@ -1,0 +1,388 @@
+#include "scanstation/server/http_api.hpp"
+
+#include <httplib.h>
+#include <spdlog/spdlog.h>
+
+#include <map>
+#include <regex>
+#include <set>
+#include <thread>
+
+#include "scanstation/common/files.hpp"
+#include "scanstation/common/logging.hpp"
+#include "scanstation/io/recording.hpp"
+#include "scanstation/server/access.hpp"
+
+namespace scanstation::server {
+namespace {
+
+namespace fs = std::filesystem;
+using httplib::Request;
+using httplib::Response;
+
+// Enough for the kiosk, an operator, their event streams and a burst of polling; every event
+// stream holds one thread while it is open.
+constexpr std::size_t kServerThreads = 32;
+constexpr auto kEventStreamPing = std::chrono::seconds(1);
+constexpr const char* kIdPattern = "([^/]+)";
+
+struct HttpError {
+  int status = 500;
+  std::string code;
+  std::string message;
+};
+
+void sendJson(Response& res, int status, const nlohmann::json& body) {
+  res.status = status;
+  res.set_content(body.dump(), "application/json");
+}
+
+void sendError(Response& res, const HttpError& error) {
+  sendJson(res, error.status, {{"error", {{"code", error.code}, {"message", error.message}}}});
+  if (error.status == 401) res.set_header("WWW-Authenticate", "Bearer");
+}
+
+HttpError httpError(const Error& error) {
+  switch (error.code) {
+    case ErrorCode::NotFound: return {404, "not_found", error.message};
+    case ErrorCode::InvalidState: return {409, "conflict", error.message};
+    case ErrorCode::InvalidInput: return {400, "bad_request", error.message};
+    default: return {500, "internal", error.message};
+  }
+}
+
+// What httplib answers on its own (no route, a body over the limit, a request it cannot
+// parse), in the API's error form.
+HttpError statusError(int status, const Request& req) {
+  switch (status) {
+    case 400: return {400, "bad_request", "the request could not be parsed"};
+    case 404: return {404, "not_found", "no such resource: " + req.path};
+    case 413: return {413, "payload_too_large", "the request's body is over this station's limit"};
+    case 414: return {414, "uri_too_long", "the request's URI is too long"};
+    default: return {status, "http_" + std::to_string(status), "request failed with status " + std::to_string(status)};
+  }
+}
+
+// Who is calling, once the route's access check passed.
+struct Caller {
+  std::string actor;  // "public", "customer", "operator"
+  std::string scanId; // the {id} of the path, when it has one
+};
+
+}  // namespace
+
+struct HttpApi::Impl {
+  using Handler = void (Impl::*)(const Request&, Response&, const Caller&);
+  struct Route {
+    EndpointInfo info;
+    Handler handle;
+  };
+
+  HttpOptions options;
+  ScanService& scans;
+  Store& store;
+  EventBus& events;
+  httplib::Server server;
+  int port = 0;
+  std::thread listener;
+
+  Impl(HttpOptions o, ScanService& s, Store& st, EventBus& e) : options(std::move(o)), scans(s), store(st), events(e) {}
+
+  // The one table of the API: every endpoint, who may call it, what answers it.
+  static const std::vector<Route>& routes() {
+    static const std::vector<Route> table = {
+        {{"GET", "/api/v1/status", Access::Public}, &Impl::getStatus},
+        {{"GET", "/api/v1/events", Access::Public}, &Impl::getEvents},
+        {{"POST", "/api/v1/scans", Access::Public}, &Impl::postScan},
+        {{"GET", "/api/v1/scans/{id}", Access::ScanOwner}, &Impl::getScan},
+        {{"DELETE", "/api/v1/scans/{id}", Access::ScanOwner}, &Impl::deleteScan},
+        {{"GET", "/api/v1/scans/{id}/measurements", Access::ScanOwner}, &Impl::getMeasurements},
+        {{"GET", "/api/v1/scans/{id}/body.glb", Access::ScanOwner}, &Impl::getBodyGlb},
+        {{"GET", "/api/v1/operator/scans", Access::Operator}, &Impl::listScans},
+        {{"DELETE", "/api/v1/operator/scans", Access::Operator}, &Impl::deleteAllScans},
+        {{"POST", "/api/v1/operator/test-scan", Access::Operator}, &Impl::postTestScan},
+        {{"GET", "/api/v1/operator/audit", Access::Operator}, &Impl::getAudit},
+    };
+    return table;
+  }
+
+  static std::string routePattern(const std::string& path) {
+    std::string pattern = std::regex_replace(path, std::regex(R"(\{id\})"), kIdPattern);
+    return std::regex_replace(pattern, std::regex(R"(\.)"), R"(\.)");
+  }
+
+  void addRoutes() {
+    std::map<std::string, std::set<std::string>> methodsOfPath;
+    for (const Route& route : routes()) {
+      methodsOfPath[route.info.path].insert(route.info.method);
+      auto handler = [this, &route](const Request& req, Response& res) { dispatch(route, req, res); };
+      const std::string pattern = routePattern(route.info.path);
+      if (route.info.method == "GET") server.Get(pattern, handler);
+      if (route.info.method == "POST") server.Post(pattern, handler);
+      if (route.info.method == "DELETE") server.Delete(pattern, handler);
+    }
+    // A known path with a method it does not take: 405, and the methods it does take.
+    for (const auto& [path, methods] : methodsOfPath) {
+      std::string allowed;
+      for (const std::string& m : methods) allowed += (allowed.empty() ? "" : ", ") + m;
+      auto refuse = [allowed](const Request& req, Response& res) {
+        sendError(res, {405, "method_not_allowed", req.method + " is not allowed here (allowed: " + allowed + ")"});
+        res.set_header("Allow", allowed);
+      };
+      const std::string pattern = routePattern(path);
+      if (!methods.contains("GET")) server.Get(pattern, refuse);
+      if (!methods.contains("POST")) server.Post(pattern, refuse);
+      if (!methods.contains("DELETE")) server.Delete(pattern, refuse);
+      server.Put(pattern, refuse);
+      server.Patch(pattern, refuse);
+    }
+  }
+
+  void dispatch(const Route& route, const Request& req, Response& res) {
+    Caller caller;
+    if (req.matches.size() > 1) caller.scanId = req.matches[1];
+    if (auto denied = authorize(route.info.access, req, caller)) return sendError(res, *denied);
+    (this->*route.handle)(req, res, caller);
+  }
+
+  bool isOperator(std::string_view token) const {
+    return !token.empty() && constantTimeEquals(token, options.operatorToken);
+  }
+
+  std::optional<HttpError> authorize(Access access, const Request& req, Caller& caller) const {
+    caller.actor = "public";
+    if (access == Access::Public) return std::nullopt;
+    const std::string header = req.get_header_value("Authorization");
+    const std::string_view token = bearerToken(header);
+    if (token.empty())
+      return HttpError{401, "unauthorized", "this needs a token: Authorization: Bearer <token>"};
+    if (isOperator(token)) {
+      caller.actor = "operator";
+      return std::nullopt;
+    }
+    auto scan = store.scanOfToken(tokenDigest(token));
+    if (!scan) return httpError(scan.error());
+    if (!*scan) return HttpError{401, "unauthorized", "the token is not valid (wrong, or its scan was deleted)"};
+    if (access == Access::Operator)
+      return HttpError{403, "forbidden", "this needs the operator's token; a customer's token does not open it"};
+    if (**scan != caller.scanId) return HttpError{403, "forbidden", "this token is for another scan"};
+    caller.actor = "customer";
+    return std::nullopt;
+  }
+
+  // The scan of the path, or the error that answers the request instead.
+  std::optional<ScanRecord> findScan(const Caller& caller, Response& res) const {
+    auto scan = store.findScan(caller.scanId);
+    if (!scan) {
+      sendError(res, httpError(scan.error()));
+      return std::nullopt;
+    }
+    if (!*scan) sendError(res, {404, "not_found", "no scan " + caller.scanId});
+    return *scan;
+  }
+
+  // A file of a ready scan; anything earlier has no complete file to give.
+  void sendScanFile(const Caller& caller, Response& res, const fs::path& relative, const char* contentType) {
+    auto scan = findScan(caller, res);
+    if (!scan) return;
+    if (scan->state != ScanState::Ready)
+      return sendError(res, {409, "not_ready", "scan " + scan->id + " is " + std::string(toString(scan->state)) +
+                                                   (scan->state == ScanState::Failed ? ": " + scan->failure : "")});
+    auto bytes = readFile(store.scanFolder(scan->id) / relative);
+    if (!bytes) return sendError(res, httpError(bytes.error()));
+    res.set_content(std::move(*bytes), contentType);
+  }
+
+  void getStatus(const Request&, Response& res, const Caller&) {
+    const StationSnapshot station = scans.snapshot();
+    nlohmann::json heads = nlohmann::json::array();
+    std::size_t connected = 0;
+    for (const HeadInfo& head : station.heads) {
+      heads.push_back({{"id", head.id}, {"serial", head.serial}, {"connected", head.connected}, {"status", head.status}});
+      connected += head.connected;
+    }
+    sendJson(res, 200,
+             {{"station", {{"state", station.current ? "busy" : "idle"}}},
+              {"rig",
+               {{"name", station.rigName},
+                {"backend", station.rigBackend.starts_with("sim:") ? "simulated" : "hardware"},
+                {"interlock_open", station.interlockOpen},
+                {"heads_connected", connected},
+                {"heads", heads}}},
+              {"current_scan", station.current ? scanToJson(*station.current) : nlohmann::json(nullptr)},
+              {"versions",
+               {{"scanstation", SCANSTATION_VERSION}, {"api", "v1"}, {"recording_format", kRecordingVersion}}}});
+  }
+
+  void getEvents(const Request& req, Response& res, const Caller&) {
+    // Resumes after the last event the client saw, if it says (a reconnecting EventSource does).
+    std::uint64_t after = events.lastId();
+    if (const std::string last = req.get_header_value("Last-Event-ID"); !last.empty()) {
+      try {
+        after = std::stoull(last);
+      } catch (const std::exception&) {
+        return sendError(res, {400, "bad_request", "Last-Event-ID: '" + last + "' is not an event id"});
+      }
+    }
+    res.set_header("Cache-Control", "no-cache");
+    auto lastSent = std::make_shared<std::uint64_t>(after);
+    auto greeted = std::make_shared<bool>(false);
+    res.set_chunked_content_provider("text/event-stream", [this, lastSent, greeted](std::size_t, httplib::DataSink& sink) {
+      if (!*greeted) {
+        // The stream is open from here: a client may wait for this before it acts.
+        *greeted = true;
+        const std::string hello = "retry: 2000\nevent: hello\ndata: " +
+                                  nlohmann::json{{"last_id", *lastSent}}.dump() + "\n\n";
+        return sink.write(hello.data(), hello.size());
+      }
+      const auto batch = events.waitAfter(*lastSent, kEventStreamPing);
+      if (events.closed()) {
+        sink.done();
+        return true;
+      }
+      // A comment line when nothing happened: it finds clients that went away.
+      if (batch.empty()) return sink.write(": ping\n\n", 8);
+      for (const StationEvent& event : batch) {
+        const std::string text = toServerSentEvent(event);
+        if (!sink.write(text.data(), text.size())) return false;
+        *lastSent = event.id;
+      }
+      return true;
+    });
+  }
+
+  void postScan(const Request& req, Response& res, const Caller&) {
+    const nlohmann::json body = nlohmann::json::parse(req.body, nullptr, false);
+    if (body.is_discarded() || !body.is_object())
+      return sendError(res, {400, "bad_request", "the body must be a JSON object: {\"consent\": true}"});
+    if (!body.contains("consent") || body["consent"] != true)
+      return sendError(res, {400, "consent_required",
+                             "consent: must be true: the customer agrees to be scanned and to the data being kept "
+                             "until deleted or expired"});
+    startScan(res, ScanKind::Customer, "customer");
+  }
+
+  void postTestScan(const Request&, Response& res, const Caller&) { startScan(res, ScanKind::Test, "operator"); }
+
+  void startScan(Response& res, ScanKind kind, const std::string& actor) {
+    auto started = scans.start(kind, actor);
+    if (!started) return sendError(res, httpError(started.error()));
+    nlohmann::json body = {{"scan", scanToJson(started->scan)}};
+    if (!started->token.empty()) body["token"] = started->token;
+    res.set_header("Location", "/api/v1/scans/" + started->scan.id);
+    sendJson(res, 202, body);
+  }
+
+  void getScan(const Request&, Response& res, const Caller& caller) {
+    if (auto scan = findScan(caller, res)) sendJson(res, 200, scanToJson(*scan));
+  }
+
+  void deleteScan(const Request&, Response& res, const Caller& caller) {
+    if (auto ok = scans.remove(caller.scanId, caller.actor); !ok) return sendError(res, httpError(ok.error()));
+    sendJson(res, 200, {{"id", caller.scanId}, {"state", "deleted"}});
+  }
+
+  void getMeasurements(const Request&, Response& res, const Caller& caller) {
+    sendScanFile(caller, res, fs::path("body") / "measurements.json", "application/json");
+  }
+
+  void getBodyGlb(const Request&, Response& res, const Caller& caller) {
+    sendScanFile(caller, res, "body.glb", "model/gltf-binary");
+  }
+
+  void listScans(const Request&, Response& res, const Caller&) {
+    auto all = store.listScans();
+    if (!all) return sendError(res, httpError(all.error()));
+    nlohmann::json list = nlohmann::json::array();
+    for (const ScanRecord& scan : *all) list.push_back(scanToJson(scan));
+    sendJson(res, 200, {{"scans", list}});
+  }
+
+  void deleteAllScans(const Request&, Response& res, const Caller& caller) {
+    auto removed = scans.removeAll(caller.actor);
+    if (!removed) return sendError(res, httpError(removed.error()));
+    sendJson(res, 200, {{"deleted", *removed}});
+  }
+
+  void getAudit(const Request&, Response& res, const Caller&) {
+    auto entries = store.auditLog();
+    if (!entries) return sendError(res, httpError(entries.error()));
+    nlohmann::json list = nlohmann::json::array();
+    for (const AuditEntry& e : *entries)
+      list.push_back({{"at", rfc3339(e.atMs)}, {"actor", e.actor}, {"action", e.action}, {"scan", e.scanId},
+                      {"detail", e.detail}});
+    sendJson(res, 200, {{"entries", list}});
+  }
+};
+
+const std::vector<EndpointInfo>& apiEndpoints() {
+  static const std::vector<EndpointInfo> endpoints = [] {
+    std::vector<EndpointInfo> infos;
+    for (const auto& route : HttpApi::Impl::routes()) infos.push_back(route.info);
+    return infos;
+  }();
+  return endpoints;
+}
+
+HttpApi::HttpApi(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+HttpApi::~HttpApi() { stop(); }
+
+Result<std::unique_ptr<HttpApi>> HttpApi::bind(const HttpOptions& options, ScanService& scans, Store& store,
+                                               EventBus& events) {
+  auto impl = std::make_unique<Impl>(options, scans, store, events);
+  httplib::Server& server = impl->server;
+  server.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
+  server.set_payload_max_length(options.maxRequestBytes);
+  server.set_keep_alive_timeout(2);  // idle connections hold a thread, and a stop waits for them
+  server.set_read_timeout(5);
+  server.set_error_handler(httplib::Server::HandlerWithResponse([](const Request& req, Response& res) {
+    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;  // already the API's own error
+    sendError(res, statusError(res.status, req));
+    return httplib::Server::HandlerResponse::Handled;
+  }));
+  server.set_exception_handler([](const Request& req, Response& res, std::exception_ptr error) {
+    std::string what = "unknown exception";
+    try {
+      std::rethrow_exception(error);
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+    }
+    logger("http")->error("{} {}: {}", req.method, req.path, what);
+    sendError(res, {500, "internal", "the request failed inside the daemon: " + what});
+  });
+  server.set_logger([](const Request& req, const Response& res) {
+    logger("http")->debug("{} {} -> {}", req.method, req.path, res.status);
+  });
+  impl->addRoutes();
+  std::error_code ec;
+  if (!fs::is_directory(options.uiFolder, ec) || !server.set_mount_point("/", options.uiFolder.string()))
+    return fail(ErrorCode::NotFound, "server.ui: " + options.uiFolder.string() + ": not a folder");
+
+  const auto& [host, port] = options.listen;
+  const std::string address = host + ":" + std::to_string(port);
+  if (port == 0) {
+    impl->port = server.bind_to_any_port(host);
+    if (impl->port <= 0) return fail(ErrorCode::Io, "cannot listen on " + host + " (any port)");
+  } else {
+    if (!server.bind_to_port(host, port))
+      return fail(ErrorCode::Io, "cannot listen on " + address + " (in use, or not an address of this machine?)");
+    impl->port = port;
+  }
+  return std::unique_ptr<HttpApi>(new HttpApi(std::move(impl)));
+}
+
+int HttpApi::port() const { return impl_->port; }
+
+void HttpApi::start() {
+  impl_->listener = std::thread([impl = impl_.get()] { impl->server.listen_after_bind(); });
+}
+
+void HttpApi::stop() {
+  if (!impl_) return;
+  impl_->server.stop();
+  if (impl_->listener.joinable()) impl_->listener.join();
+}
+
+}  // namespace scanstation::server

@@ -1,0 +1,276 @@
+#include "scanstation/server/scan_service.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "scanstation/body/semantic_body.hpp"
+#include "scanstation/body/surface_sections.hpp"
+#include "scanstation/common/files.hpp"
+#include "scanstation/common/logging.hpp"
+#include "scanstation/pipeline/capture.hpp"
+#include "scanstation/pipeline/processed_scan.hpp"
+#include "scanstation/server/access.hpp"
+#include "scanstation/server/body_glb.hpp"
+
+namespace scanstation::server {
+namespace {
+
+// No stage of a scan takes anywhere near this long on the station; one that does is stuck,
+// and the watchdog should restart the daemon.
+constexpr auto kStageStallLimit = std::chrono::minutes(5);
+constexpr std::size_t kIdBytes = 16, kTokenBytes = 32;
+
+bool isFault(RigEventKind kind) {
+  return kind != RigEventKind::InterlockClosed && kind != RigEventKind::HeadReconnected;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<ScanService>> ScanService::create(Store& store, EventBus& events, std::unique_ptr<Rig> rig,
+                                                         ScanServiceOptions options) {
+  if (auto ok = rig->open(); !ok) return fail(ok.error().context("rig " + options.rigBackend));
+  auto heads = rig->heads();
+  rig->close();
+  if (!heads) return fail(heads.error().context("rig " + options.rigBackend));
+  return std::unique_ptr<ScanService>(new ScanService(store, events, std::move(rig), std::move(options), std::move(*heads)));
+}
+
+ScanService::ScanService(Store& store, EventBus& events, std::unique_ptr<Rig> rig, ScanServiceOptions options,
+                         std::vector<HeadInfo> heads)
+    : store_(store),
+      events_(events),
+      rig_(std::move(rig)),
+      options_(std::move(options)),
+      processor_(rig_->definition()),
+      heads_(std::move(heads)) {
+  worker_ = std::thread([this] { work(); });
+}
+
+ScanService::~ScanService() {
+  requestStop();
+  if (worker_.joinable()) worker_.join();
+}
+
+Result<StartedScan> ScanService::start(ScanKind kind, const std::string& actor) {
+  std::lock_guard lock(mutex_);
+  if (stopping_) return fail(ErrorCode::InvalidState, "the daemon is stopping and takes no new scans");
+  if (current_)
+    return fail(ErrorCode::InvalidState, "scan " + current_->id + " is " + std::string(toString(current_->state)) +
+                                             ": one scan at a time");
+  StartedScan started;
+  started.scan.id = randomHex(kIdBytes);
+  started.scan.kind = kind;
+  started.scan.createdAtMs = started.scan.updatedAtMs = unixMillisecondsNow();
+  std::optional<std::string> digest;
+  if (kind == ScanKind::Customer) {
+    started.token = randomHex(kTokenBytes);
+    digest = tokenDigest(started.token);
+  }
+  if (auto ok = store_.insertScan(started.scan, digest); !ok) return fail(ok.error());
+  if (auto ok = store_.audit({started.scan.createdAtMs, actor, "scan-created", started.scan.id,
+                              std::string(toString(kind))});
+      !ok)
+    return fail(ok.error());
+  current_ = started.scan;
+  pending_ = true;
+  stageStarted_ = std::chrono::steady_clock::now();
+  events_.publish("scan", scanToJson(started.scan));
+  wake_.notify_all();
+  return started;
+}
+
+Status ScanService::removeScan(const ScanRecord& scan, const std::string& actor, const std::string& action) {
+  if (auto ok = store_.deleteScan(scan.id); !ok) return ok;
+  if (auto ok = store_.audit({unixMillisecondsNow(), actor, action, scan.id, std::string(toString(scan.kind))}); !ok)
+    return ok;
+  events_.publish("scan", {{"id", scan.id}, {"state", "deleted"}, {"by", actor}});
+  logger("daemon")->info("scan {} deleted by {}", scan.id, actor);
+  return {};
+}
+
+Status ScanService::remove(const std::string& id, const std::string& actor) {
+  // Held throughout, so that the scan cannot become the running one meanwhile.
+  std::lock_guard lock(mutex_);
+  if (current_ && current_->id == id)
+    return fail(ErrorCode::InvalidState, "scan " + id + " is " + std::string(toString(current_->state)) +
+                                             ": it can be deleted once it is ready or failed");
+  auto scan = store_.findScan(id);
+  if (!scan) return fail(scan.error());
+  if (!*scan) return fail(ErrorCode::NotFound, "no scan " + id);
+  return removeScan(**scan, actor, "scan-deleted");
+}
+
+Result<std::size_t> ScanService::removeAll(const std::string& actor) {
+  std::lock_guard lock(mutex_);
+  auto scans = store_.listScans();
+  if (!scans) return fail(scans.error());
+  std::size_t removed = 0;
+  for (const ScanRecord& scan : *scans) {
+    if (current_ && current_->id == scan.id) continue;
+    if (auto ok = removeScan(scan, actor, "scan-deleted-in-bulk"); !ok) return fail(ok.error());
+    ++removed;
+  }
+  return removed;
+}
+
+Result<std::size_t> ScanService::removeExpired() {
+  std::lock_guard lock(mutex_);
+  auto scans = store_.listScans();
+  if (!scans) return fail(scans.error());
+  const std::int64_t cutoff =
+      unixMillisecondsNow() - std::chrono::duration_cast<std::chrono::milliseconds>(options_.retention).count();
+  std::size_t removed = 0;
+  for (const ScanRecord& scan : *scans) {
+    if (scan.kind != ScanKind::Customer || scan.createdAtMs >= cutoff) continue;
+    if (current_ && current_->id == scan.id) continue;
+    if (auto ok = removeScan(scan, "retention", "scan-expired"); !ok) return fail(ok.error());
+    ++removed;
+  }
+  return removed;
+}
+
+StationSnapshot ScanService::snapshot() const {
+  std::lock_guard lock(mutex_);
+  return {rig_->definition().name, options_.rigBackend, rig_->interlockOpen(), heads_, current_};
+}
+
+bool ScanService::healthy() const {
+  std::lock_guard lock(mutex_);
+  return !current_ || std::chrono::steady_clock::now() - stageStarted_ < kStageStallLimit;
+}
+
+void ScanService::requestStop() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  rig_->abort();  // thread-safe; ends a running capture promptly
+  wake_.notify_all();
+}
+
+bool ScanService::waitStopped(std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  return wake_.wait_for(lock, timeout, [&] { return stopped_; });
+}
+
+bool ScanService::stopping() const {
+  std::lock_guard lock(mutex_);
+  return stopping_;
+}
+
+void ScanService::work() {
+  for (;;) {
+    std::unique_lock lock(mutex_);
+    wake_.wait(lock, [&] { return pending_ || stopping_; });
+    if (!pending_) break;
+    pending_ = false;
+    ScanRecord scan = *current_;
+    lock.unlock();
+    runScan(std::move(scan));
+    lock.lock();
+    current_.reset();
+  }
+  std::lock_guard lock(mutex_);
+  stopped_ = true;
+  wake_.notify_all();
+}
+
+void ScanService::advance(ScanRecord& scan, ScanState state, const std::string& stage, double progress) {
+  const bool newStage = scan.stage != stage || scan.state != state;
+  scan.state = state;
+  scan.stage = stage;
+  scan.progress = progress;
+  scan.updatedAtMs = unixMillisecondsNow();
+  if (auto ok = store_.updateScan(scan); !ok) logger("daemon")->error("scan {}: {}", scan.id, ok.error().message);
+  {
+    std::lock_guard lock(mutex_);
+    current_ = scan;
+    if (newStage) stageStarted_ = std::chrono::steady_clock::now();
+  }
+  events_.publish(newStage ? "scan" : "progress", scanToJson(scan));
+}
+
+void ScanService::runScan(ScanRecord scan) {
+  Status outcome;
+  // The job's boundary: an exception from a library (out of memory, a bug) fails this scan
+  // and never reaches the daemon's other threads.
+  try {
+    outcome = runStages(scan);
+  } catch (const std::exception& e) {
+    outcome = fail(ErrorCode::Device, std::string("internal error: ") + e.what());
+  }
+  if (outcome) {
+    advance(scan, ScanState::Ready, "export", 1);
+    logger("daemon")->info("scan {} ready", scan.id);
+    return;
+  }
+  // A failed scan keeps no artefacts: only its row, with the reason, and its token remain.
+  if (auto ok = store_.removeScanFiles(scan.id); !ok) logger("daemon")->error("scan {}: {}", scan.id, ok.error().message);
+  scan.failure = scan.stage.empty() ? outcome.error().message : scan.stage + ": " + outcome.error().message;
+  scan.state = ScanState::Failed;
+  scan.updatedAtMs = unixMillisecondsNow();
+  if (auto ok = store_.updateScan(scan); !ok) logger("daemon")->error("scan {}: {}", scan.id, ok.error().message);
+  logger("daemon")->warn("scan {} failed: {}", scan.id, scan.failure);
+  events_.publish("scan", scanToJson(scan));
+}
+
+Status ScanService::runStages(ScanRecord& scan) {
+  const std::filesystem::path folder = store_.scanFolder(scan.id);
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) return fail(ErrorCode::Io, folder.string() + ": cannot create: " + ec.message());
+  auto stopped = [&] { return fail(ErrorCode::Aborted, "stopped: the daemon was shut down"); };
+  if (stopping()) return stopped();
+
+  advance(scan, ScanState::Capturing, "capture", 0);
+  CaptureOptions capture;
+  capture.frameTimeout = options_.frameTimeout;
+  capture.createdBy = "scanstationd";
+  capture.onGroupDone = [&](std::size_t done, std::size_t groups) {
+    advance(scan, ScanState::Capturing, "capture", double(done) / double(groups));
+  };
+  capture.onEvent = [this](const RigEvent& event) { onRigEvent(event); };
+  auto captured = captureRecording(*rig_, folder / "recording", capture);
+  if (!captured) return fail(stopping() ? stopped().error() : captured.error());
+  if (stopping()) return stopped();
+
+  advance(scan, ScanState::Processing, "process", 0);
+  auto recording = Recording::open(folder / "recording");
+  if (!recording) return fail(recording.error());
+  auto frames = loadCaptures(*recording);
+  if (!frames) return fail(frames.error());
+  auto processed = processor_.process(*frames);
+  if (!processed) return fail(processed.error());
+  if (auto ok = writeProcessedScan(*processed, folder / "processed"); !ok) return ok;
+  if (stopping()) return stopped();
+
+  advance(scan, ScanState::Processing, "body", 0);
+  auto sections = body::cloudSections(processed->cloud);
+  if (!sections) return fail(sections.error());
+  auto built = body::buildSemanticBody(**sections, {});
+  if (!built) return fail(built.error());
+  if (auto ok = body::writeSemanticBody(*built, folder / "body"); !ok) return ok;
+  if (stopping()) return stopped();
+
+  advance(scan, ScanState::Processing, "export", 0);
+  auto glb = bodyToGlb(built->surface);
+  if (!glb) return fail(glb.error());
+  return writeFileAtomically(folder / "body.glb", *glb);
+}
+
+void ScanService::onRigEvent(const RigEvent& event) {
+  {
+    std::lock_guard lock(mutex_);
+    for (HeadInfo& head : heads_)
+      if (head.id == event.headId) {
+        if (event.kind == RigEventKind::HeadDisconnected) head.connected = false;
+        if (event.kind == RigEventKind::HeadReconnected) head.connected = true;
+        head.status = event.message.empty() ? std::string(toString(event.kind)) : event.message;
+      }
+  }
+  events_.publish("rig", {{"kind", toString(event.kind)}, {"head", event.headId}, {"message", event.message},
+                          {"fault", isFault(event.kind)}});
+  logger("rig")->log(isFault(event.kind) ? spdlog::level::warn : spdlog::level::info, "{}{}{}", toString(event.kind),
+                     event.headId.empty() ? "" : " " + event.headId, event.message.empty() ? "" : ": " + event.message);
+}
+
+}  // namespace scanstation::server
