@@ -1,0 +1,204 @@
+#include "daemon_process.hpp"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace scanstation::test {
+namespace {
+
+namespace fs = std::filesystem;
+// Only a safety net against a stuck test: nothing is asserted on how long anything takes.
+constexpr auto kStuck = std::chrono::minutes(5);
+
+std::vector<char*> argv(std::vector<std::string>& arguments) {
+  std::vector<char*> pointers;
+  for (std::string& a : arguments) pointers.push_back(a.data());
+  pointers.push_back(nullptr);
+  return pointers;
+}
+
+// Forks and execs the daemon with stdout to `stdoutFd` (if not -1) and stderr to `log`.
+pid_t spawn(std::vector<std::string> arguments, int stdoutFd, const fs::path& log) {
+  arguments.insert(arguments.begin(), SCANSTATIOND);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (stdoutFd >= 0) ::dup2(stdoutFd, STDOUT_FILENO);
+    std::FILE* err = std::fopen(log.c_str(), "w");
+    if (err) ::dup2(::fileno(err), STDERR_FILENO);
+    auto pointers = argv(arguments);
+    ::execv(pointers[0], pointers.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int exitStatus(pid_t pid) {
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string readAll(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+std::string daemonConfig(const DaemonSettings& s) {
+  return "[server]\nlisten = \"127.0.0.1:0\"\nmax_request_bytes = " + std::to_string(s.maxRequestBytes) +
+         "\nui = \"" SCANSTATION_SOURCE_DIR "/ui\"\n"
+         "[store]\ndata = \"" + s.dataFolder.string() + "\"\nretention_seconds = " + std::to_string(s.retentionSeconds) +
+         "\n[rig]\nbackend = \"" + s.rigBackend + "\"\n[access]\noperator_token = \"" + kOperatorToken +
+         "\"\n[log]\nlevel = \"info\"\n";
+}
+
+DaemonProcess::DaemonProcess(const DaemonSettings& settings) { launch(settings); }
+
+void DaemonProcess::launch(const DaemonSettings& settings) {
+  const fs::path config = settings.dataFolder.string() + ".toml";
+  logFile_ = settings.dataFolder.string() + ".log";
+  std::ofstream(config) << daemonConfig(settings);
+  std::vector<std::string> arguments = {"--config", config.string()};
+  arguments.insert(arguments.end(), settings.extraArguments.begin(), settings.extraArguments.end());
+  int pipeFds[2];
+  ASSERT_EQ(::pipe(pipeFds), 0);
+  pid_ = spawn(arguments, pipeFds[1], logFile_);
+  ::close(pipeFds[1]);
+  // Readiness: the line the daemon prints once its socket is bound.
+  std::FILE* out = ::fdopen(pipeFds[0], "r");
+  char line[256];
+  const std::string prefix = "listening on http://127.0.0.1:";
+  while (std::fgets(line, sizeof line, out) != nullptr) {
+    const std::string text = line;
+    if (text.starts_with(prefix)) {
+      port_ = std::stoi(text.substr(prefix.size()));
+      break;
+    }
+  }
+  std::fclose(out);  // the daemon prints nothing more on stdout
+  if (port_ == 0) {
+    const int status = exitStatus(pid_);
+    pid_ = -1;
+    FAIL() << "scanstationd did not start (exit " << status << "): " << log();
+  }
+}
+
+DaemonProcess::~DaemonProcess() {
+  if (running()) stop(SIGKILL);
+}
+
+httplib::Client DaemonProcess::client() const {
+  httplib::Client client("127.0.0.1", port_);
+  client.set_read_timeout(std::chrono::seconds(60));
+  return client;
+}
+
+int DaemonProcess::stop(int signal) {
+  if (!running()) return -1;
+  ::kill(pid_, signal);
+  const int status = exitStatus(pid_);
+  pid_ = -1;
+  return status;
+}
+
+std::string DaemonProcess::log() const { return readAll(logFile_); }
+
+ExitResult runDaemonToExit(const std::vector<std::string>& arguments) {
+  const fs::path log = fs::temp_directory_path() / ("scanstationd-exit-" + std::to_string(::getpid()) + ".log");
+  const pid_t pid = spawn(arguments, -1, log);
+  ExitResult result{exitStatus(pid), readAll(log)};
+  fs::remove(log);
+  return result;
+}
+
+EventStream::EventStream(int port) {
+  thread_ = std::thread([this, port] {
+    httplib::Client client("127.0.0.1", port);
+    client.set_read_timeout(std::chrono::seconds(30));
+    client.Get("/api/v1/events", [this](const char* data, std::size_t length) {
+      std::lock_guard lock(mutex_);
+      parse(std::string_view(data, length));
+      changed_.notify_all();
+      return !stop_;
+    });
+    std::lock_guard lock(mutex_);
+    ended_ = true;
+    changed_.notify_all();
+  });
+  std::unique_lock lock(mutex_);
+  changed_.wait_for(lock, kStuck, [&] { return open_ || ended_; });
+  EXPECT_TRUE(open_) << "the event stream did not open";
+}
+
+EventStream::~EventStream() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  thread_.join();  // the daemon's ping, at least every second, lets the receiver see stop_
+}
+
+void EventStream::parse(std::string_view chunk) {
+  pending_ += chunk;
+  std::size_t end;
+  while ((end = pending_.find("\n\n")) != std::string::npos) {
+    const std::string block = pending_.substr(0, end);
+    pending_.erase(0, end + 2);
+    ReceivedEvent event;
+    std::string data;
+    std::istringstream lines(block);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.starts_with("event: ")) event.type = line.substr(7);
+      if (line.starts_with("data: ")) data = line.substr(6);
+    }
+    if (event.type.empty()) continue;  // a comment (ping) or the retry line
+    if (event.type == "hello") {
+      open_ = true;
+      continue;
+    }
+    event.data = nlohmann::json::parse(data, nullptr, false);
+    events_.push_back(std::move(event));
+  }
+}
+
+std::optional<ReceivedEvent> EventStream::waitFor(const std::function<bool(const ReceivedEvent&)>& matches) {
+  std::unique_lock lock(mutex_);
+  std::optional<ReceivedEvent> found;
+  changed_.wait_for(lock, kStuck, [&] {
+    for (const ReceivedEvent& e : events_)
+      if (matches(e)) {
+        found = e;
+        return true;
+      }
+    return ended_;
+  });
+  return found;
+}
+
+std::optional<ReceivedEvent> EventStream::waitForScanEnd(const std::string& id) {
+  return waitFor([&](const ReceivedEvent& e) {
+    if (e.type != "scan" || e.data.value("id", "") != id) return false;
+    const std::string state = e.data.value("state", "");
+    return state == "ready" || state == "failed" || state == "deleted";
+  });
+}
+
+std::vector<ReceivedEvent> EventStream::received() const {
+  std::lock_guard lock(mutex_);
+  return events_;
+}
+
+httplib::Headers authorization(const std::string& token) { return {{"Authorization", "Bearer " + token}}; }
+
+}  // namespace scanstation::test
