@@ -16,6 +16,11 @@ namespace fs = std::filesystem;
 constexpr std::size_t kMinimumTokenLength = 16;
 constexpr std::string_view kLogLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
 
+Status checkRigBackend(const std::string& backend) {
+  if (backend.starts_with("sim:") || backend == "hardware") return {};
+  return fail(ErrorCode::InvalidInput, "'" + backend + "': expected sim:RECORDING_FOLDER[?faults] or hardware");
+}
+
 // Reads one section's keys into the config; each key's reader checks its own value.
 class SectionReader {
  public:
@@ -44,20 +49,48 @@ class SectionReader {
     return resolve(*v);
   }
   fs::path resolve(const fs::path& p) const { return p.is_absolute() ? p : (base_ / p).lexically_normal(); }
+  Result<ListenAddress> listen(const toml::node& node, const std::string& key) const {
+    auto v = text(node, key);
+    if (!v) return fail(v.error());
+    auto address = parseListenAddress(*v);
+    if (!address) return fail(wrong(node, key, address.error().message));
+    return address;
+  }
+  Result<std::string> rigBackend(const toml::node& node, const std::string& key) const {
+    auto v = text(node, key);
+    if (!v) return fail(v.error());
+    if (auto ok = checkRigBackend(*v); !ok) return fail(wrong(node, key, ok.error().message));
+    return resolveRigBackend(*v);
+  }
+  Result<std::string> secret(const toml::node& node, const std::string& key) const {
+    auto v = text(node, key);
+    if (!v) return fail(v.error());
+    // The message never repeats the token: it may end up in a log.
+    if (v->size() < kMinimumTokenLength)
+      return fail(wrong(node, key, "too short: at least " + std::to_string(kMinimumTokenLength) + " characters"));
+    return v;
+  }
+  Result<std::string> logLevel(const toml::node& node, const std::string& key) const {
+    auto v = text(node, key);
+    if (!v) return fail(v.error());
+    if (std::ranges::find(kLogLevels, *v) == std::end(kLogLevels))
+      return fail(wrong(node, key, "'" + *v + "': expected trace, debug, info, warn, error, critical or off"));
+    return v;
+  }
 
  private:
+  // sim:PATH?faults with a relative PATH is taken relative to the file's folder.
+  std::string resolveRigBackend(const std::string& backend) const {
+    if (!backend.starts_with("sim:")) return backend;
+    const std::size_t query = backend.find('?');
+    const std::string folder = backend.substr(4, query == std::string::npos ? std::string::npos : query - 4);
+    if (folder.empty()) return backend;
+    return "sim:" + resolve(folder).string() + (query == std::string::npos ? "" : backend.substr(query));
+  }
+
   std::string source_;
   fs::path base_;
 };
-
-// sim:PATH?faults with a relative PATH is taken relative to `base`.
-std::string resolveRigBackend(const std::string& backend, const SectionReader& reader) {
-  if (!backend.starts_with("sim:")) return backend;
-  const std::size_t query = backend.find('?');
-  const std::string folder = backend.substr(4, query == std::string::npos ? std::string::npos : query - 4);
-  if (folder.empty()) return backend;
-  return "sim:" + reader.resolve(folder).string() + (query == std::string::npos ? "" : backend.substr(query));
-}
 
 using KeyReader = std::function<Status(const toml::node&, const std::string& key)>;
 
@@ -119,83 +152,36 @@ Result<DaemonConfig> parseConfig(std::string_view text, const fs::path& source) 
   }
   const SectionReader reader(name, source.parent_path());
   DaemonConfig config;
-  auto assign = [](auto& target) {
-    return [&target](auto value) -> Status {
+  // Each key: where it goes, and the reader that checks its value.
+  auto key = [](auto& target, auto read) -> KeyReader {
+    return [&target, read](const toml::node& node, const std::string& keyName) -> Status {
+      auto value = read(node, keyName);
       if (!value) return fail(value.error());
       target = std::decay_t<decltype(target)>(*value);
       return {};
     };
   };
+  auto path = [&](const toml::node& n, const std::string& k) { return reader.path(n, k); };
+  auto integer = [&](std::int64_t min, std::int64_t max) {
+    return [&reader, min, max](const toml::node& n, const std::string& k) { return reader.integer(n, k, min, max); };
+  };
+  auto method = [&](auto member) {
+    return [&reader, member](const toml::node& n, const std::string& k) { return (reader.*member)(n, k); };
+  };
   const std::map<std::string, std::map<std::string, KeyReader>> sections = {
       {"server",
-       {{"listen",
-         [&](const toml::node& n, const std::string& k) -> Status {
-           auto v = reader.text(n, k);
-           if (!v) return fail(v.error());
-           auto address = parseListenAddress(*v);
-           if (!address) return fail(reader.wrong(n, k, address.error().message));
-           config.listen = *address;
-           return {};
-         }},
-        {"max_request_bytes",
-         [&](const toml::node& n, const std::string& k) {
-           return assign(config.maxRequestBytes)(reader.integer(n, k, 1024, 64 << 20));
-         }},
-        {"ui", [&](const toml::node& n, const std::string& k) { return assign(config.uiFolder)(reader.path(n, k)); }}}},
+       {{"listen", key(config.listen, method(&SectionReader::listen))},
+        {"max_request_bytes", key(config.maxRequestBytes, integer(1024, 64 << 20))},
+        {"ui", key(config.uiFolder, path)}}},
       {"store",
-       {{"data", [&](const toml::node& n, const std::string& k) { return assign(config.dataFolder)(reader.path(n, k)); }},
-        {"retention_seconds",
-         [&](const toml::node& n, const std::string& k) -> Status {
-           auto v = reader.integer(n, k, 1, 10LL * 365 * 24 * 3600);
-           if (!v) return fail(v.error());
-           config.retention = std::chrono::seconds(*v);
-           return {};
-         }}}},
+       {{"data", key(config.dataFolder, path)},
+        {"retention_seconds", key(config.retention, integer(1, 10LL * 365 * 24 * 3600))}}},
       {"rig",
-       {{"backend",
-         [&](const toml::node& n, const std::string& k) -> Status {
-           auto v = reader.text(n, k);
-           if (!v) return fail(v.error());
-           if (!v->starts_with("sim:") && *v != "hardware")
-             return fail(reader.wrong(n, k, "'" + *v + "': expected sim:RECORDING_FOLDER[?faults] or hardware"));
-           config.rigBackend = resolveRigBackend(*v, reader);
-           return {};
-         }},
-        {"definition",
-         [&](const toml::node& n, const std::string& k) -> Status {
-           auto v = reader.path(n, k);
-           if (!v) return fail(v.error());
-           config.rigDefinition = *v;
-           return {};
-         }},
-        {"frame_timeout_ms",
-         [&](const toml::node& n, const std::string& k) -> Status {
-           auto v = reader.integer(n, k, 1, 60'000);
-           if (!v) return fail(v.error());
-           config.frameTimeout = std::chrono::milliseconds(*v);
-           return {};
-         }}}},
-      {"access",
-       {{"operator_token",
-         [&](const toml::node& n, const std::string& k) -> Status {
-           auto v = reader.text(n, k);
-           if (!v) return fail(v.error());
-           // The message never repeats the token: it may end up in a log.
-           if (v->size() < kMinimumTokenLength)
-             return fail(reader.wrong(n, k, "too short: at least " + std::to_string(kMinimumTokenLength) + " characters"));
-           config.operatorToken = *v;
-           return {};
-         }}}},
-      {"log",
-       {{"level",
-         [&](const toml::node& n, const std::string& k) -> Status {
-           auto v = reader.text(n, k);
-           if (!v) return fail(v.error());
-           if (std::ranges::find(kLogLevels, *v) == std::end(kLogLevels))
-             return fail(reader.wrong(n, k, "'" + *v + "': expected trace, debug, info, warn, error, critical or off"));
-           config.logLevel = *v;
-           return {};
-         }}}},
+       {{"backend", key(config.rigBackend, method(&SectionReader::rigBackend))},
+        {"definition", key(config.rigDefinition, path)},
+        {"frame_timeout_ms", key(config.frameTimeout, integer(1, 60'000))}}},
+      {"access", {{"operator_token", key(config.operatorToken, method(&SectionReader::secret))}}},
+      {"log", {{"level", key(config.logLevel, method(&SectionReader::logLevel))}}},
   };
   if (auto ok = readSections(root, sections, reader); !ok) return fail(ok.error());
   return config;
@@ -213,9 +199,7 @@ Result<DaemonConfig> loadConfig(const fs::path& file, const ConfigOverrides& ove
   }
   if (overrides.dataFolder) config->dataFolder = fs::absolute(*overrides.dataFolder);
   if (overrides.rigBackend) {
-    if (!overrides.rigBackend->starts_with("sim:") && *overrides.rigBackend != "hardware")
-      return fail(ErrorCode::InvalidInput,
-                  "--rig '" + *overrides.rigBackend + "': expected sim:RECORDING_FOLDER[?faults] or hardware");
+    if (auto ok = checkRigBackend(*overrides.rigBackend); !ok) return fail(ok.error().context("--rig"));
     config->rigBackend = *overrides.rigBackend;
   }
   if (auto ok = checkComplete(*config, file.string()); !ok) return fail(ok.error());

@@ -85,6 +85,16 @@ class Statement {
   int rc_ = SQLITE_OK;
 };
 
+// The columns that change as a scan goes on (state, stage, progress, failure, updated_at_ms),
+// bound from position `first` on.
+Statement& bindProgress(Statement& statement, int first, const ScanRecord& scan) {
+  return statement.bind(first, std::string(toString(scan.state)))
+      .bind(first + 1, scan.stage)
+      .bind(first + 2, scan.progress)
+      .bind(first + 3, scan.failure)
+      .bind(first + 4, scan.updatedAtMs);
+}
+
 constexpr const char* kScanColumns = "id, kind, state, stage, progress, failure, created_at_ms, updated_at_ms";
 
 Result<ScanRecord> scanFromRow(const Statement& row) {
@@ -203,17 +213,10 @@ Status Store::recover() {
 Status Store::insertScan(const ScanRecord& scan, const std::optional<std::string>& tokenHash) {
   std::lock_guard lock(mutex_);
   if (auto ok = execute("BEGIN IMMEDIATE"); !ok) return ok;
-  Statement insert(db_, "INSERT INTO scans (id, kind, state, stage, progress, failure, created_at_ms, updated_at_ms) "
+  Statement insert(db_, "INSERT INTO scans (id, kind, created_at_ms, state, stage, progress, failure, updated_at_ms) "
                         "VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
-  Status ok = insert.bind(1, scan.id)
-                  .bind(2, std::string(toString(scan.kind)))
-                  .bind(3, std::string(toString(scan.state)))
-                  .bind(4, scan.stage)
-                  .bind(5, scan.progress)
-                  .bind(6, scan.failure)
-                  .bind(7, scan.createdAtMs)
-                  .bind(8, scan.updatedAtMs)
-                  .run();
+  insert.bind(1, scan.id).bind(2, std::string(toString(scan.kind))).bind(3, scan.createdAtMs);
+  Status ok = bindProgress(insert, 4, scan).run();
   if (ok && tokenHash) {
     Statement session(db_, "INSERT INTO sessions (token_sha256, scan_id, created_at_ms) VALUES (?, ?, ?)");
     ok = session.bind(1, *tokenHash).bind(2, scan.id).bind(3, scan.createdAtMs).run();
@@ -228,13 +231,7 @@ Status Store::insertScan(const ScanRecord& scan, const std::optional<std::string
 Status Store::updateScan(const ScanRecord& scan) {
   std::lock_guard lock(mutex_);
   Statement update(db_, "UPDATE scans SET state = ?, stage = ?, progress = ?, failure = ?, updated_at_ms = ? WHERE id = ?");
-  return update.bind(1, std::string(toString(scan.state)))
-      .bind(2, scan.stage)
-      .bind(3, scan.progress)
-      .bind(4, scan.failure)
-      .bind(5, scan.updatedAtMs)
-      .bind(6, scan.id)
-      .run();
+  return bindProgress(update, 1, scan).bind(6, scan.id).run();
 }
 
 Result<std::optional<ScanRecord>> Store::findScan(const std::string& id) const {
