@@ -12,7 +12,7 @@ demo=build/demo
 if [ ! -f "$demo/synthesised/manifest.json" ]; then
   rm -rf "$demo" && mkdir -p "$demo"
   build/bin/scanstation synth --body tests/data/bodies/mh_male_average/body.obj \
-    --rig config/rigs/tc2-12.toml --out "$demo/synthesised" --dark-band
+    --rig config/rigs/tc2-12.toml --out "$demo/synthesised"
 fi
 echo "the UI: open the address below in a browser (the API is under /api/v1/, see docs/api/openapi.json)"
 exec build/bin/scanstationd --config config/scanstation.toml --rig "sim:$demo/synthesised?pace=real" "$@"

@@ -12,3 +12,15 @@ target_compile_definitions(scanstation_test_support PRIVATE SCANSTATION_SOURCE_D
 add_library(scanstation_scan_fixtures STATIC scan_fixtures.cpp)
 target_include_directories(scanstation_scan_fixtures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scanstation_scan_fixtures PUBLIC scanstation::synth scanstation::fusion PRIVATE scanstation_warnings)
+
+# The real scanstationd as a child process, and a client of its event stream: for the daemon's
+# tests and its load benchmark.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_library(scanstation_daemon_support STATIC daemon_process.cpp)
+target_include_directories(scanstation_daemon_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scanstation_daemon_support PUBLIC PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE scanstation_warnings)
+target_compile_definitions(scanstation_daemon_support PRIVATE SCANSTATION_SOURCE_DIR="${SCANSTATION_TEST_ROOT}"
+  SCANSTATIOND="$<TARGET_FILE:scanstationd>")
+add_dependencies(scanstation_daemon_support scanstationd)

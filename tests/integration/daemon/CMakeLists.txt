@@ -1,9 +1,7 @@
 # Black-box tests of scanstationd: the real binary on a free loopback port, with a data folder
 # of its own, replaying a recording of the fast test rig that is synthesised once, at build time.
-find_package(PkgConfig REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(TinyGLTF REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 set(DAEMON_RECORDING ${CMAKE_CURRENT_BINARY_DIR}/recording)
 add_custom_command(OUTPUT ${DAEMON_RECORDING}/manifest.json
@@ -15,9 +13,8 @@ add_custom_command(OUTPUT ${DAEMON_RECORDING}/manifest.json
 add_custom_target(daemon_test_recording DEPENDS ${DAEMON_RECORDING}/manifest.json)
 
 scanstation_test(NAME daemon_test
-  SOURCES daemon_process.cpp openapi_schema.cpp daemon_fixture.cpp daemon_flow_test.cpp daemon_requests_test.cpp
+  SOURCES openapi_schema.cpp daemon_fixture.cpp daemon_flow_test.cpp daemon_requests_test.cpp
     daemon_lifecycle_test.cpp openapi_test.cpp
-  DEPS scanstation::server scanstation_test_support PkgConfig::HTTPLIB SQLite::SQLite3 TinyGLTF::TinyGLTF)
-target_compile_definitions(daemon_test PRIVATE SCANSTATIOND="$<TARGET_FILE:scanstationd>"
-  SCANSTATION_DAEMON_RECORDING="${DAEMON_RECORDING}")
-add_dependencies(daemon_test scanstationd daemon_test_recording)
+  DEPS scanstation::server scanstation_test_support scanstation_daemon_support SQLite::SQLite3 TinyGLTF::TinyGLTF)
+target_compile_definitions(daemon_test PRIVATE SCANSTATION_DAEMON_RECORDING="${DAEMON_RECORDING}")
+add_dependencies(daemon_test daemon_test_recording)

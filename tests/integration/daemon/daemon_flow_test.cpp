@@ -17,8 +17,9 @@ json parse(const httplib::Result& response) {
 
 TEST_F(DaemonTest, ScanFromConsentToDeletion) {
   auto daemon = start(settings());
-  ASSERT_TRUE(daemon->running());
+  ASSERT_TRUE(daemon->running()) << daemon->log();
   EventStream events(daemon->port());
+  ASSERT_TRUE(events.open());
   const StartedScanResponse scan = postScan(*daemon);
   ASSERT_FALSE(scan.token.empty());
 
@@ -112,8 +113,9 @@ TEST_F(DaemonTest, ScanFromConsentToDeletion) {
 
 TEST_F(DaemonTest, OneScanAtATime) {
   auto daemon = start(settings("?pace=real"));  // a capture at the rig's pace: long enough to be busy
-  ASSERT_TRUE(daemon->running());
+  ASSERT_TRUE(daemon->running()) << daemon->log();
   EventStream events(daemon->port());
+  ASSERT_TRUE(events.open());
   const StartedScanResponse first = postScan(*daemon);
   auto second = daemon->client().Post("/api/v1/scans", R"({"consent": true})", "application/json");
   ASSERT_TRUE(second);
@@ -148,8 +150,9 @@ class DaemonFault : public DaemonTest, public ::testing::WithParamInterface<Faul
 TEST_P(DaemonFault, EndsInAFailedScanWithItsReasonAndTheDaemonServesOn) {
   const FaultCase& fault = GetParam();
   auto daemon = start(settings(fault.query));
-  ASSERT_TRUE(daemon->running());
+  ASSERT_TRUE(daemon->running()) << daemon->log();
   EventStream events(daemon->port());
+  ASSERT_TRUE(events.open());
   const StartedScanResponse scan = postScan(*daemon);
   const auto end = events.waitForScanEnd(scan.id);
   ASSERT_TRUE(end.has_value());

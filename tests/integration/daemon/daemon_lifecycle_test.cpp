@@ -13,8 +13,9 @@ TEST_F(DaemonTest, ACrashDuringProcessingLosesOnlyThatScan) {
   std::string kept, keptGlb, keptMeasurements, interrupted;
   {
     auto daemon = start(settings());
-    ASSERT_TRUE(daemon->running());
+    ASSERT_TRUE(daemon->running()) << daemon->log();
     EventStream events(daemon->port());
+    ASSERT_TRUE(events.open());
     const StartedScanResponse first = postScan(*daemon);
     ASSERT_EQ(events.waitForScanEnd(first.id)->data["state"], "ready");
     kept = first.id;
@@ -29,7 +30,7 @@ TEST_F(DaemonTest, ACrashDuringProcessingLosesOnlyThatScan) {
     EXPECT_EQ(daemon->stop(SIGKILL), 128 + SIGKILL);
   }
   auto daemon = start(settings());
-  ASSERT_TRUE(daemon->running());
+  ASSERT_TRUE(daemon->running()) << daemon->log();
   httplib::Client c = daemon->client();
   auto scan = c.Get("/api/v1/scans/" + interrupted, authorization(kOperatorToken));
   ASSERT_TRUE(scan);
@@ -54,7 +55,7 @@ TEST_F(DaemonTest, LeftoversOfACrashAreRemovedAtStart) {
   fs::create_directories(dataFolder() / "scans" / "ffffffffffffffffffffffffffffffff" / "body");
   std::ofstream(dataFolder() / "scans" / ".deleting-abc") << "half removed";
   auto daemon = start(settings());
-  ASSERT_TRUE(daemon->running());
+  ASSERT_TRUE(daemon->running()) << daemon->log();
   EXPECT_TRUE(fs::is_empty(dataFolder() / "scans")) << "staging folders, folders being removed, folders of no scan";
 }
 
@@ -62,14 +63,15 @@ TEST_F(DaemonTest, SigtermDuringACaptureStopsCleanlyAndTheScanFails) {
   std::string id;
   {
     auto daemon = start(settings("?pace=real"));
-    ASSERT_TRUE(daemon->running());
+    ASSERT_TRUE(daemon->running()) << daemon->log();
     EventStream events(daemon->port());
+    ASSERT_TRUE(events.open());
     id = postScan(*daemon).id;
     ASSERT_TRUE(events.waitFor([&](const ReceivedEvent& e) { return e.data.value("state", "") == "capturing"; }));
     EXPECT_EQ(daemon->stop(SIGTERM), 0) << daemon->log();
   }
   auto daemon = start(settings());
-  ASSERT_TRUE(daemon->running());
+  ASSERT_TRUE(daemon->running()) << daemon->log();
   auto scan = daemon->client().Get("/api/v1/scans/" + id, authorization(kOperatorToken));
   ASSERT_TRUE(scan);
   EXPECT_EQ(json::parse(scan->body)["state"], "failed");
@@ -81,8 +83,9 @@ TEST_F(DaemonTest, CustomerScansExpireAfterTheRetentionPeriod) {
   DaemonSettings s = settings();
   s.retentionSeconds = 1;
   auto daemon = start(s);
-  ASSERT_TRUE(daemon->running());
+  ASSERT_TRUE(daemon->running()) << daemon->log();
   EventStream events(daemon->port());
+  ASSERT_TRUE(events.open());
   const StartedScanResponse scan = postScan(*daemon);
   const auto deleted = events.waitFor(
       [&](const ReceivedEvent& e) { return e.data.value("id", "") == scan.id && e.data["state"] == "deleted"; });

@@ -45,7 +45,7 @@ class DaemonRequests : public DaemonTest {
  protected:
   void SetUp() override {
     daemon_ = start(settings());
-    ASSERT_TRUE(daemon_->running());
+    ASSERT_TRUE(daemon_->running()) << daemon_->log();
   }
   httplib::Client client() const { return daemon_->client(); }
   std::unique_ptr<DaemonProcess> daemon_;
@@ -119,6 +119,7 @@ TEST_F(DaemonRequests, TheUiIsServedAtTheRoot) {
 TEST_F(DaemonRequests, OperatorEndpointsNeedTheOperatorsToken) {
   httplib::Client c = client();
   EventStream events(daemon_->port());
+  ASSERT_TRUE(events.open());
   const StartedScanResponse scan = postScan(*daemon_);
   for (const auto& [method, path] : std::vector<std::pair<std::string, std::string>>{
            {"GET", "/api/v1/operator/scans"}, {"DELETE", "/api/v1/operator/scans"},
@@ -152,6 +153,7 @@ TEST_F(DaemonRequests, OperatorEndpointsNeedTheOperatorsToken) {
 
 TEST_F(DaemonRequests, ACustomerReadsAndDeletesOnlyItsOwnScan) {
   EventStream events(daemon_->port());
+  ASSERT_TRUE(events.open());
   const StartedScanResponse mine = postScan(*daemon_);
   ASSERT_TRUE(events.waitForScanEnd(mine.id));
   auto test = client().Post("/api/v1/operator/test-scan", authorization(kOperatorToken), "", "application/json");

@@ -1,7 +1,7 @@
 #pragma once
-// The real scanstationd, started by a test as a station would start it: its own config and
-// data folder, a free loopback port, and readiness taken from the "listening on" line it
-// prints, never from a sleep. Plus a client of its event stream.
+// The real scanstationd, started by a test or a benchmark as a station would start it: its own
+// config and data folder, a free loopback port, and readiness taken from the "listening on"
+// line it prints, never from a sleep. Plus a client of its event stream.
 
 #include <httplib.h>
 #include <sys/types.h>
@@ -34,8 +34,8 @@ std::string daemonConfig(const DaemonSettings& settings);
 
 class DaemonProcess {
  public:
-  // Writes the config beside the data folder and starts the daemon; fails the test (and
-  // returns without a port) when it does not come up.
+  // Writes the config beside the data folder and starts the daemon; running() is false when it
+  // did not come up (log() says why).
   explicit DaemonProcess(const DaemonSettings& settings);
   ~DaemonProcess();  // SIGKILL if still running
   DaemonProcess(const DaemonProcess&) = delete;
@@ -50,8 +50,6 @@ class DaemonProcess {
   std::string log() const;
 
  private:
-  void launch(const DaemonSettings& settings);  // a void function, so that it may ASSERT
-
   pid_t pid_ = -1;
   int port_ = 0;
   std::filesystem::path logFile_;
@@ -70,11 +68,12 @@ struct ReceivedEvent {
 };
 
 // A client of GET /api/v1/events on a thread of its own; the constructor returns once the
-// stream is open (its "hello" has come).
+// stream is open (its "hello" has come) or could not be opened.
 class EventStream {
  public:
   explicit EventStream(int port);
   ~EventStream();
+  bool open() const;
 
   // The first event (of those received since the stream opened) that `matches`; waits for it.
   // Empty only if the stream ends first or nothing comes for minutes (the test is stuck).

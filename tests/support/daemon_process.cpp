@@ -1,6 +1,5 @@
 #include "daemon_process.hpp"
 
-#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -31,7 +30,7 @@ pid_t spawn(std::vector<std::string> arguments, int stdoutFd, const fs::path& lo
   if (pid == 0) {
     if (stdoutFd >= 0) ::dup2(stdoutFd, STDOUT_FILENO);
     std::FILE* err = std::fopen(log.c_str(), "w");
-    if (err) ::dup2(::fileno(err), STDERR_FILENO);
+    if (err != nullptr) ::dup2(::fileno(err), STDERR_FILENO);
     auto pointers = argv(arguments);
     ::execv(pointers[0], pointers.data());
     ::_exit(127);
@@ -63,16 +62,14 @@ std::string daemonConfig(const DaemonSettings& s) {
          "\"\n[log]\nlevel = \"info\"\n";
 }
 
-DaemonProcess::DaemonProcess(const DaemonSettings& settings) { launch(settings); }
-
-void DaemonProcess::launch(const DaemonSettings& settings) {
+DaemonProcess::DaemonProcess(const DaemonSettings& settings) {
   const fs::path config = settings.dataFolder.string() + ".toml";
   logFile_ = settings.dataFolder.string() + ".log";
   std::ofstream(config) << daemonConfig(settings);
   std::vector<std::string> arguments = {"--config", config.string()};
   arguments.insert(arguments.end(), settings.extraArguments.begin(), settings.extraArguments.end());
   int pipeFds[2];
-  ASSERT_EQ(::pipe(pipeFds), 0);
+  if (::pipe(pipeFds) != 0) return;
   pid_ = spawn(arguments, pipeFds[1], logFile_);
   ::close(pipeFds[1]);
   // Readiness: the line the daemon prints once its socket is bound.
@@ -88,9 +85,8 @@ void DaemonProcess::launch(const DaemonSettings& settings) {
   }
   std::fclose(out);  // the daemon prints nothing more on stdout
   if (port_ == 0) {
-    const int status = exitStatus(pid_);
+    exitStatus(pid_);  // it ended without listening; log() says why
     pid_ = -1;
-    FAIL() << "scanstationd did not start (exit " << status << "): " << log();
   }
 }
 
@@ -138,7 +134,11 @@ EventStream::EventStream(int port) {
   });
   std::unique_lock lock(mutex_);
   changed_.wait_for(lock, kStuck, [&] { return open_ || ended_; });
-  EXPECT_TRUE(open_) << "the event stream did not open";
+}
+
+bool EventStream::open() const {
+  std::lock_guard lock(mutex_);
+  return open_;
 }
 
 EventStream::~EventStream() {
