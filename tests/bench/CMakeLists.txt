@@ -25,3 +25,11 @@ add_executable(scanstation_body_bench body_bench.cpp)
 target_compile_definitions(scanstation_body_bench PRIVATE SCANSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(scanstation_body_bench PRIVATE scanstation_scan_fixtures scanstation_poisson_baseline scanstation::body
   scanstation::io benchmark::benchmark scanstation_warnings)
+
+# scanstationd under load while it processes a scan (the daemon tests' recording by default).
+add_executable(scanstation_daemon_bench daemon_bench.cpp)
+target_link_libraries(scanstation_daemon_bench PRIVATE scanstation_daemon_support scanstation_warnings)
+# Built by tests/integration/daemon (daemon_test_recording).
+target_compile_definitions(scanstation_daemon_bench PRIVATE
+  SCANSTATION_DAEMON_RECORDING="${CMAKE_BINARY_DIR}/tests/integration/daemon/recording")
+add_dependencies(scanstation_daemon_bench daemon_test_recording)

@@ -1,6 +1,7 @@
 #include "scanstation/server/http_api.hpp"
 
 #include <httplib.h>
+#include <sys/socket.h>
 #include <spdlog/spdlog.h>
 
 #include <map>
@@ -20,11 +21,23 @@ namespace fs = std::filesystem;
 using httplib::Request;
 using httplib::Response;
 
-// Enough for the kiosk, an operator, their event streams and a burst of polling; every event
-// stream holds one thread while it is open.
-constexpr std::size_t kServerThreads = 32;
+// httplib gives each open connection a thread: every event stream and every idle keep-alive
+// connection holds one. Enough for the kiosk, operators and the load benchmark's 55 clients.
+constexpr std::size_t kServerThreads = 64;
 constexpr auto kEventStreamPing = std::chrono::seconds(1);
 constexpr const char* kIdPattern = "([^/]+)";
+
+// httplib 0.11 listens with a backlog of 5: a burst of new connections (clients reconnecting
+// after a keep-alive ends, a kiosk and its viewers at once) overflows it, and each connection
+// dropped from it costs its client a 1 s SYN retry. The listening socket is protected in
+// httplib::Server, so a subclass widens the backlog once the socket is bound.
+class StationServer : public httplib::Server {
+ public:
+  void widenBacklog() { ::listen(svr_sock_, kListenBacklog); }
+
+ private:
+  static constexpr int kListenBacklog = 256;
+};
 
 struct HttpError {
   int status = 500;
@@ -82,7 +95,7 @@ struct HttpApi::Impl {
   ScanService& scans;
   Store& store;
   EventBus& events;
-  httplib::Server server;
+  StationServer server;
   int port = 0;
   std::thread listener;
 
@@ -331,10 +344,11 @@ HttpApi::~HttpApi() { stop(); }
 Result<std::unique_ptr<HttpApi>> HttpApi::bind(const HttpOptions& options, ScanService& scans, Store& store,
                                                EventBus& events) {
   auto impl = std::make_unique<Impl>(options, scans, store, events);
-  httplib::Server& server = impl->server;
+  StationServer& server = impl->server;
   server.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
   server.set_payload_max_length(options.maxRequestBytes);
   server.set_keep_alive_timeout(2);  // idle connections hold a thread, and a stop waits for them
+  server.set_keep_alive_max_count(1000);  // a poller keeps its connection, not a reconnect every 5 requests
   server.set_read_timeout(5);
   server.set_error_handler(httplib::Server::HandlerWithResponse([](const Request& req, Response& res) {
     if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;  // already the API's own error
@@ -370,6 +384,7 @@ Result<std::unique_ptr<HttpApi>> HttpApi::bind(const HttpOptions& options, ScanS
       return fail(ErrorCode::Io, "cannot listen on " + address + " (in use, or not an address of this machine?)");
     impl->port = port;
   }
+  server.widenBacklog();
   return std::unique_ptr<HttpApi>(new HttpApi(std::move(impl)));
 }
 
