@@ -165,9 +165,7 @@ void ScanService::work() {
     pending_ = false;
     ScanRecord scan = *current_;
     lock.unlock();
-    runScan(std::move(scan));
-    lock.lock();
-    current_.reset();
+    runScan(std::move(scan));  // ends with current_ reset
   }
   std::lock_guard lock(mutex_);
   stopped_ = true;
@@ -199,17 +197,23 @@ void ScanService::runScan(ScanRecord scan) {
     outcome = fail(ErrorCode::Device, std::string("internal error: ") + e.what());
   }
   if (outcome) {
-    advance(scan, ScanState::Ready, "export", 1);
+    scan.state = ScanState::Ready;
+    scan.progress = 1;
     logger("daemon")->info("scan {} ready", scan.id);
-    return;
+  } else {
+    // A failed scan keeps no artefacts: only its row, with the reason, and its token remain.
+    if (auto ok = store_.removeScanFiles(scan.id); !ok) logger("daemon")->error("scan {}: {}", scan.id, ok.error().message);
+    scan.failure = scan.stage.empty() ? outcome.error().message : scan.stage + ": " + outcome.error().message;
+    scan.state = ScanState::Failed;
+    logger("daemon")->warn("scan {} failed: {}", scan.id, scan.failure);
   }
-  // A failed scan keeps no artefacts: only its row, with the reason, and its token remain.
-  if (auto ok = store_.removeScanFiles(scan.id); !ok) logger("daemon")->error("scan {}: {}", scan.id, ok.error().message);
-  scan.failure = scan.stage.empty() ? outcome.error().message : scan.stage + ": " + outcome.error().message;
-  scan.state = ScanState::Failed;
   scan.updatedAtMs = unixMillisecondsNow();
   if (auto ok = store_.updateScan(scan); !ok) logger("daemon")->error("scan {}: {}", scan.id, ok.error().message);
-  logger("daemon")->warn("scan {} failed: {}", scan.id, scan.failure);
+  {
+    // Idle before the final event goes out: a client that acts on it finds the station free.
+    std::lock_guard lock(mutex_);
+    current_.reset();
+  }
   events_.publish("scan", scanToJson(scan));
 }
 
