@@ -23,11 +23,14 @@ std::vector<char*> argv(std::vector<std::string>& arguments) {
   return pointers;
 }
 
+using Environment = std::vector<std::pair<std::string, std::string>>;
+
 // Forks and execs the daemon with stdout to `stdoutFd` (if not -1) and stderr to `log`.
-pid_t spawn(std::vector<std::string> arguments, int stdoutFd, const fs::path& log) {
+pid_t spawn(std::vector<std::string> arguments, int stdoutFd, const fs::path& log, const Environment& environment = {}) {
   arguments.insert(arguments.begin(), SCANSTATIOND);
   const pid_t pid = ::fork();
   if (pid == 0) {
+    for (const auto& [name, value] : environment) ::setenv(name.c_str(), value.c_str(), 1);
     if (stdoutFd >= 0) ::dup2(stdoutFd, STDOUT_FILENO);
     std::FILE* err = std::fopen(log.c_str(), "w");
     if (err != nullptr) ::dup2(::fileno(err), STDERR_FILENO);
@@ -70,7 +73,7 @@ DaemonProcess::DaemonProcess(const DaemonSettings& settings) {
   arguments.insert(arguments.end(), settings.extraArguments.begin(), settings.extraArguments.end());
   int pipeFds[2];
   if (::pipe(pipeFds) != 0) return;
-  pid_ = spawn(arguments, pipeFds[1], logFile_);
+  pid_ = spawn(arguments, pipeFds[1], logFile_, settings.environment);
   ::close(pipeFds[1]);
   // Readiness: the line the daemon prints once its socket is bound.
   std::FILE* out = ::fdopen(pipeFds[0], "r");

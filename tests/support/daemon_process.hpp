@@ -15,6 +15,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace scanstation::test {
@@ -27,6 +28,7 @@ struct DaemonSettings {
   int retentionSeconds = 86400;
   std::size_t maxRequestBytes = 4096;
   std::vector<std::string> extraArguments;
+  std::vector<std::pair<std::string, std::string>> environment;  // set for the daemon alone
 };
 
 // The config file's text for these settings (listening on 127.0.0.1:0).
