@@ -1,6 +1,7 @@
 #include "daemon_process.hpp"
 
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -30,6 +31,8 @@ pid_t spawn(std::vector<std::string> arguments, int stdoutFd, const fs::path& lo
   arguments.insert(arguments.begin(), SCANSTATIOND);
   const pid_t pid = ::fork();
   if (pid == 0) {
+    // A test that dies (an assertion that aborts, a sanitizer) takes its daemon with it.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     for (const auto& [name, value] : environment) ::setenv(name.c_str(), value.c_str(), 1);
     if (stdoutFd >= 0) ::dup2(stdoutFd, STDOUT_FILENO);
     std::FILE* err = std::fopen(log.c_str(), "w");

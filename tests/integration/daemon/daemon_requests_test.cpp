@@ -95,8 +95,10 @@ TEST_F(DaemonRequests, UnknownPathsAndIdsAre404AndOtherMethods405) {
 }
 
 TEST_F(DaemonRequests, GarbageOnTheSocketLeavesTheDaemonServing) {
+  // The start of a TLS handshake (with a NUL in it), to a plain-HTTP port.
+  static constexpr char kTlsHello[] = "\x16\x03\x01\x02\x00garbage\r\n\r\n";
   for (const std::string& bytes :
-       {std::string("\x16\x03\x01\x02\x00garbage\r\n\r\n", 18), std::string("GET / HTTP/9.9\r\n\r\n"),
+       {std::string(kTlsHello, sizeof kTlsHello - 1), std::string("GET / HTTP/9.9\r\n\r\n"),
         std::string("POST /api/v1/scans HTTP/1.1\r\nContent-Length: 99999999999999999999\r\n\r\n"),
         std::string("GET /api/v1/status HTTP/1.1\r\nHost: x\r\n") + std::string(20000, 'h') + "\r\n\r\n"})
     rawExchange(daemon_->port(), bytes);
