@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <thread>
 #include <vector>
 
@@ -26,7 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-constexpr int kStatusClients = 50, kGlbClients = 5;
+constexpr std::size_t kStatusClients = 50, kGlbClients = 5;
 
 double millisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -63,35 +64,35 @@ struct Load {
   std::vector<std::vector<double>> statusLatencies = std::vector<std::vector<double>>(kStatusClients);
   std::vector<std::thread> threads;
 
-  // Interval 0: back to back.
+  // One client on its own keep-alive connection, sending `request` every `every` (0: back to
+  // back); `request` says whether it got its answer.
+  void addClient(int port, std::chrono::milliseconds every, std::function<bool(httplib::Client&)> request) {
+    threads.emplace_back([this, port, every, request] {
+      httplib::Client client("127.0.0.1", port);
+      client.set_keep_alive(true);
+      for (auto next = Clock::now(); !stop; next += every) {
+        std::this_thread::sleep_until(next);
+        if (!request(client)) ++failures;
+      }
+    });
+  }
+
   void start(int port, const std::string& glbPath, std::chrono::milliseconds statusEvery,
              std::chrono::milliseconds glbEvery) {
-    for (int c = 0; c < kStatusClients; ++c)
-      threads.emplace_back([this, port, c, statusEvery] {
-        httplib::Client client("127.0.0.1", port);
-        client.set_keep_alive(true);
-        for (auto next = Clock::now(); !stop; next += statusEvery) {
-          std::this_thread::sleep_until(next);
-          const auto sent = Clock::now();
-          auto response = client.Get("/api/v1/status");
-          if (response && response->status == 200)
-            statusLatencies[std::size_t(c)].push_back(millisecondsSince(sent));
-          else
-            ++failures;
-        }
+    for (std::size_t c = 0; c < kStatusClients; ++c)
+      addClient(port, statusEvery, [this, c](httplib::Client& client) {
+        const auto sent = Clock::now();
+        auto response = client.Get("/api/v1/status");
+        if (!response || response->status != 200) return false;
+        statusLatencies[c].push_back(millisecondsSince(sent));
+        return true;
       });
-    for (int c = 0; c < kGlbClients; ++c)
-      threads.emplace_back([this, port, glbPath, glbEvery] {
-        httplib::Client client("127.0.0.1", port);
-        client.set_keep_alive(true);
-        for (auto next = Clock::now(); !stop; next += glbEvery) {
-          std::this_thread::sleep_until(next);
-          auto response = client.Get(glbPath, test::authorization(test::kOperatorToken));
-          if (response && response->status == 200)
-            ++glbFetches;
-          else
-            ++failures;
-        }
+    for (std::size_t c = 0; c < kGlbClients; ++c)
+      addClient(port, glbEvery, [this, glbPath](httplib::Client& client) {
+        auto response = client.Get(glbPath, test::authorization(test::kOperatorToken));
+        if (!response || response->status != 200) return false;
+        ++glbFetches;
+        return true;
       });
   }
   void finish() {
@@ -112,7 +113,7 @@ void measureUnderLoad(const test::DaemonProcess& daemon, test::EventStream& even
 
   std::vector<double> latencies;
   for (const auto& perClient : load.statusLatencies) latencies.insert(latencies.end(), perClient.begin(), perClient.end());
-  std::printf("-- %d clients on status, %d on glb, %s\n", kStatusClients, kGlbClients, name);
+  std::printf("-- %zu clients on status, %zu on glb, %s\n", kStatusClients, kGlbClients, name);
   std::printf("scan under load     %8.0f ms  (%+.0f %%; target < +25 %%)%s\n", loaded.ms, 100 * (loaded.ms / aloneMs - 1),
               loaded.ready ? "" : "  -- did not get ready");
   std::printf("status requests     %8zu  (%.0f /s)\n", latencies.size(), double(latencies.size()) / seconds);
