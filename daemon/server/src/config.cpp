@@ -1,0 +1,209 @@
+#include "scanstation/server/config.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <functional>
+#include <map>
+
+#include "scanstation/common/files.hpp"
+
+namespace scanstation::server {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr std::size_t kMinimumTokenLength = 16;
+constexpr std::string_view kLogLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
+
+Status checkRigBackend(const std::string& backend) {
+  if (backend.starts_with("sim:") || backend == "hardware") return {};
+  return fail(ErrorCode::InvalidInput, "'" + backend + "': expected sim:RECORDING_FOLDER[?faults] or hardware");
+}
+
+// Reads one section's keys into the config; each key's reader checks its own value.
+class SectionReader {
+ public:
+  SectionReader(std::string source, fs::path base) : source_(std::move(source)), base_(std::move(base)) {}
+
+  Error wrong(const toml::node& node, const std::string& key, const std::string& what) const {
+    const auto line = node.source().begin.line;
+    return Error{ErrorCode::InvalidInput,
+                 source_ + (line ? ":" + std::to_string(line) : std::string()) + ": " + key + ": " + what};
+  }
+  Result<std::string> text(const toml::node& node, const std::string& key) const {
+    if (auto v = node.value<std::string>(); v && !v->empty()) return *v;
+    return fail(wrong(node, key, "expected a non-empty string"));
+  }
+  Result<std::int64_t> integer(const toml::node& node, const std::string& key, std::int64_t min, std::int64_t max) const {
+    auto v = node.value<std::int64_t>();
+    if (!v || !node.is_integer()) return fail(wrong(node, key, "expected an integer"));
+    if (*v < min || *v > max)
+      return fail(wrong(node, key, std::to_string(*v) + " is out of range [" + std::to_string(min) + ", " +
+                                       std::to_string(max) + "]"));
+    return *v;
+  }
+  Result<fs::path> path(const toml::node& node, const std::string& key) const {
+    auto v = text(node, key);
+    if (!v) return fail(v.error());
+    return resolve(*v);
+  }
+  fs::path resolve(const fs::path& p) const { return p.is_absolute() ? p : (base_ / p).lexically_normal(); }
+  Result<ListenAddress> listen(const toml::node& node, const std::string& key) const {
+    auto v = text(node, key);
+    if (!v) return fail(v.error());
+    auto address = parseListenAddress(*v);
+    if (!address) return fail(wrong(node, key, address.error().message));
+    return address;
+  }
+  Result<std::string> rigBackend(const toml::node& node, const std::string& key) const {
+    auto v = text(node, key);
+    if (!v) return fail(v.error());
+    if (auto ok = checkRigBackend(*v); !ok) return fail(wrong(node, key, ok.error().message));
+    return resolveRigBackend(*v);
+  }
+  Result<std::string> secret(const toml::node& node, const std::string& key) const {
+    auto v = text(node, key);
+    if (!v) return fail(v.error());
+    // The message never repeats the token: it may end up in a log.
+    if (v->size() < kMinimumTokenLength)
+      return fail(wrong(node, key, "too short: at least " + std::to_string(kMinimumTokenLength) + " characters"));
+    return v;
+  }
+  Result<std::string> logLevel(const toml::node& node, const std::string& key) const {
+    auto v = text(node, key);
+    if (!v) return fail(v.error());
+    if (std::ranges::find(kLogLevels, *v) == std::end(kLogLevels))
+      return fail(wrong(node, key, "'" + *v + "': expected trace, debug, info, warn, error, critical or off"));
+    return v;
+  }
+
+ private:
+  // sim:PATH?faults with a relative PATH is taken relative to the file's folder.
+  std::string resolveRigBackend(const std::string& backend) const {
+    if (!backend.starts_with("sim:")) return backend;
+    const std::size_t query = backend.find('?');
+    const std::string folder = backend.substr(4, query == std::string::npos ? std::string::npos : query - 4);
+    if (folder.empty()) return backend;
+    return "sim:" + resolve(folder).string() + (query == std::string::npos ? "" : backend.substr(query));
+  }
+
+  std::string source_;
+  fs::path base_;
+};
+
+using KeyReader = std::function<Status(const toml::node&, const std::string& key)>;
+
+Status readSections(const toml::table& root, const std::map<std::string, std::map<std::string, KeyReader>>& sections,
+                    const SectionReader& reader) {
+  for (const auto& [sectionKey, sectionNode] : root) {
+    const std::string section(sectionKey.str());
+    const auto known = sections.find(section);
+    if (known == sections.end() || !sectionNode.is_table())
+      return fail(reader.wrong(sectionNode, section, "unknown section ([server], [store], [rig], [access], [log])"));
+    for (const auto& [key, node] : *sectionNode.as_table()) {
+      const std::string name = section + "." + std::string(key.str());
+      const auto keyReader = known->second.find(std::string(key.str()));
+      if (keyReader == known->second.end()) {
+        std::string names;
+        for (const auto& [k, unused] : known->second) names += (names.empty() ? "" : ", ") + k;
+        return fail(reader.wrong(node, name, "unknown key (" + section + " has " + names + ")"));
+      }
+      if (auto ok = keyReader->second(node, name); !ok) return ok;
+    }
+  }
+  return {};
+}
+
+Status checkComplete(const DaemonConfig& config, const std::string& source) {
+  auto missing = [&](const std::string& key) { return fail(ErrorCode::InvalidInput, source + ": " + key + ": missing"); };
+  if (config.dataFolder.empty()) return missing("store.data");
+  if (config.rigBackend.empty()) return missing("rig.backend");
+  if (config.uiFolder.empty()) return missing("server.ui");
+  if (config.operatorToken.empty()) return missing("access.operator_token");
+  return {};
+}
+
+}  // namespace
+
+Result<ListenAddress> parseListenAddress(std::string_view text) {
+  const std::size_t colon = text.rfind(':');
+  auto wrong = [&](const std::string& what) {
+    return fail(ErrorCode::InvalidInput, "listen address '" + std::string(text) + "': " + what);
+  };
+  if (colon == std::string_view::npos || colon == 0) return wrong("expected HOST:PORT, e.g. 127.0.0.1:8080");
+  ListenAddress address;
+  address.host = std::string(text.substr(0, colon));
+  const std::string_view port = text.substr(colon + 1);
+  const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), address.port);
+  if (port.empty() || ec != std::errc() || end != port.data() + port.size() || address.port < 0 || address.port > 65535)
+    return wrong("the port must be a number from 0 to 65535 (0: any free port)");
+  return address;
+}
+
+Result<DaemonConfig> parseConfig(std::string_view text, const fs::path& source) {
+  const std::string name = source.string();
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    return fail(ErrorCode::InvalidInput, name + ":" + std::to_string(e.source().begin.line) + ": " +
+                                             std::string(e.description()));
+  }
+  const SectionReader reader(name, source.parent_path());
+  DaemonConfig config;
+  // Each key: where it goes, and the reader that checks its value.
+  auto key = [](auto& target, auto read) -> KeyReader {
+    return [&target, read](const toml::node& node, const std::string& keyName) -> Status {
+      auto value = read(node, keyName);
+      if (!value) return fail(value.error());
+      target = std::decay_t<decltype(target)>(*value);
+      return {};
+    };
+  };
+  auto path = [&](const toml::node& n, const std::string& k) { return reader.path(n, k); };
+  auto integer = [&](std::int64_t min, std::int64_t max) {
+    return [&reader, min, max](const toml::node& n, const std::string& k) { return reader.integer(n, k, min, max); };
+  };
+  auto method = [&](auto member) {
+    return [&reader, member](const toml::node& n, const std::string& k) { return (reader.*member)(n, k); };
+  };
+  const std::map<std::string, std::map<std::string, KeyReader>> sections = {
+      {"server",
+       {{"listen", key(config.listen, method(&SectionReader::listen))},
+        {"max_request_bytes", key(config.maxRequestBytes, integer(1024, 64 << 20))},
+        {"ui", key(config.uiFolder, path)}}},
+      {"store",
+       {{"data", key(config.dataFolder, path)},
+        {"retention_seconds", key(config.retention, integer(1, 10LL * 365 * 24 * 3600))}}},
+      {"rig",
+       {{"backend", key(config.rigBackend, method(&SectionReader::rigBackend))},
+        {"definition", key(config.rigDefinition, path)},
+        {"frame_timeout_ms", key(config.frameTimeout, integer(1, 60'000))}}},
+      {"access", {{"operator_token", key(config.operatorToken, method(&SectionReader::secret))}}},
+      {"log", {{"level", key(config.logLevel, method(&SectionReader::logLevel))}}},
+  };
+  if (auto ok = readSections(root, sections, reader); !ok) return fail(ok.error());
+  return config;
+}
+
+Result<DaemonConfig> loadConfig(const fs::path& file, const ConfigOverrides& overrides) {
+  auto text = readFile(file);
+  if (!text) return fail(text.error().context("config"));
+  auto config = parseConfig(*text, fs::absolute(file));
+  if (!config) return fail(config.error());
+  if (overrides.listen) {
+    auto address = parseListenAddress(*overrides.listen);
+    if (!address) return fail(address.error().context("--listen"));
+    config->listen = *address;
+  }
+  if (overrides.dataFolder) config->dataFolder = fs::absolute(*overrides.dataFolder);
+  if (overrides.rigBackend) {
+    if (auto ok = checkRigBackend(*overrides.rigBackend); !ok) return fail(ok.error().context("--rig"));
+    config->rigBackend = *overrides.rigBackend;
+  }
+  if (auto ok = checkComplete(*config, file.string()); !ok) return fail(ok.error());
+  return config;
+}
+
+}  // namespace scanstation::server
