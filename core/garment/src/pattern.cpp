@@ -24,12 +24,12 @@ bool isArm(BodyPart p) { return p == BodyPart::LeftArm || p == BodyPart::RightAr
 bool isLeg(BodyPart p) { return p == BodyPart::LeftLeg || p == BodyPart::RightLeg; }
 bool isTrunk(BodyPart p) { return p == BodyPart::Torso || p == BodyPart::Chest; }
 
-// Whether a ring of `lower`'s part continues into one of `upper`'s at the next level: the same
-// part, or arms and torso into the shoulders, legs into the pelvis.
-bool continues(BodyPart lower, BodyPart upper) {
-  if (lower == upper) return true;
+// Whether a ring of `lower`'s part may merge into one of `upper`'s at the next level, when no ring
+// of its own part goes on there: arms and torso into the shoulders (or, between the two armpits'
+// heights, an arm into the torso), legs into the pelvis.
+bool mergesInto(BodyPart lower, BodyPart upper) {
   if (upper == BodyPart::Chest) return lower == BodyPart::Torso || isArm(lower);
-  return upper == BodyPart::Torso && isLeg(lower);
+  return upper == BodyPart::Torso && (isLeg(lower) || isArm(lower));
 }
 
 struct PartRing {
@@ -70,9 +70,11 @@ class PatternMaker {
     if (stack.levels.size() < 2) return fail(ErrorCode::InvalidInput, fmt::format("{}: the body has no sections between its edges", spec_.name));
     stack.links.resize(stack.levels.size() - 1);
     for (std::size_t k = 0; k + 1 < stack.levels.size(); ++k)
-      for (std::uint32_t a = 0; a < parts[k].size(); ++a)
+      for (std::uint32_t a = 0; a < parts[k].size(); ++a) {
+        const bool goesOn = std::ranges::find(parts[k + 1], parts[k][a]) != parts[k + 1].end();
         for (std::uint32_t c = 0; c < parts[k + 1].size(); ++c)
-          if (continues(parts[k][a], parts[k + 1][c])) stack.links[k].push_back({a, c});
+          if (goesOn ? parts[k + 1][c] == parts[k][a] : mergesInto(parts[k][a], parts[k + 1][c])) stack.links[k].push_back({a, c});
+      }
     body::WovenRings woven = body::weaveRings(stack, body::RingEnds::Open);
     if (woven.mesh.triangles.empty()) return fail(ErrorCode::InvalidInput, fmt::format("{}: no surface could be woven", spec_.name));
     Garment garment{spec_.name, p_, spec_.colour, std::move(woven.mesh), {}, {}};

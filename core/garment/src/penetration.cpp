@@ -4,6 +4,7 @@
 #include <array>
 #include <atomic>
 #include <mutex>
+#include <numeric>
 #include <optional>
 
 #include "scanstation/common/parallel.hpp"
@@ -17,6 +18,8 @@ constexpr int throughPasses = 3;  // the layer's vertices poking through, pushed
 // A layer vertex outside the garment but farther than this from it is not poking through: it is
 // beyond the garment's reach (a hand below a sleeve's end that the covered mask let in).
 constexpr float maxPokeMm = 30;
+constexpr float maxEdgeStepSigmas = 4;
+constexpr int creasePasses = 4;
 
 Eigen::Vector3f faceNormal(const TriangleMesh& mesh, std::uint32_t triangle) {
   const auto& t = mesh.triangles[triangle];
@@ -105,6 +108,18 @@ class GarmentVolume {
   std::vector<std::vector<std::uint32_t>> bins_;
 };
 
+// As sideOf, but where the closest point is on an edge or corner of the layer, so that its face's
+// normal does not say the side, the layer's volume does; the way out is then straight away from
+// the closest point (or, from inside, the face's normal).
+std::optional<Side> sideOfLayer(const TriangleMesh& mesh, const MeshDistanceQuery& query, const GarmentVolume& volume, const Eigen::Vector3f& p) {
+  if (auto side = sideOf(mesh, query, p)) return side;
+  const ClosestPoint c = query.closest(p);
+  if (c.triangle == ClosestPoint::kNoTriangle || c.distance <= 0) return std::nullopt;
+  const bool inside = volume.contains(p);
+  const Eigen::Vector3f away = (p - c.point) / c.distance;
+  return Side{inside ? -c.distance : c.distance, inside ? faceNormal(mesh, c.triangle) : away, c.point, c.triangle};
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> edgeVertices(const TriangleMesh& mesh) {
@@ -148,16 +163,39 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
     if (edge[v]) target.y() = garment.vertices[v].y();
     garment.vertices[v] = target;
   };
+  // An edge vertex moves across only: as far along the normal's level part as brings it sigma
+  // out along the normal itself (at most a few sigma, where the normal is nearly vertical).
+  auto moveEdgeOut = [&](std::uint32_t v, const Side& side) {
+    Eigen::Vector3f level(side.normal.x(), 0, side.normal.z());
+    const float across = level.norm();
+    if (across < 1e-3f) return;
+    level /= across;
+    const float needed = sigma - (garment.vertices[v] - side.point).dot(side.normal);
+    garment.vertices[v] += std::min(needed / (across * across), maxEdgeStepSigmas * sigma) * level;
+  };
   std::atomic<std::size_t> moved{0};
   std::vector<float> depth(garment.vertices.size(), 0);
-  (void)parallelFor(garment.vertices.size(), threads, [&](std::size_t v) -> Status {
-    const auto side = sideOf(*under.mesh, *under.distance, garment.vertices[v]);
-    if (!side || side->distance >= sigma) return {};
-    depth[v] = std::max(0.0f, -side->distance);
-    moveTo(std::uint32_t(v), side->point + sigma * side->normal);
-    ++moved;
-    return {};
-  });
+  const GarmentVolume underVolume(*under.mesh);
+  // In a crease (an armpit) a vertex moved out from one side may come near the other: those moved
+  // are looked at again, a few times.
+  std::vector<std::uint32_t> active(garment.vertices.size());
+  std::iota(active.begin(), active.end(), 0u);
+  std::vector<std::uint8_t> movedNow(garment.vertices.size(), 0), everMoved(garment.vertices.size(), 0);
+  for (int pass = 0; pass < creasePasses && !active.empty(); ++pass) {
+    (void)parallelFor(active.size(), threads, [&](std::size_t i) -> Status {
+      const std::uint32_t v = active[i];
+      movedNow[v] = 0;
+      const auto side = sideOfLayer(*under.mesh, *under.distance, underVolume, garment.vertices[v]);
+      if (!side || side->distance >= sigma - 1e-3f) return {};
+      depth[v] = std::max(depth[v], -side->distance);
+      if (edge[v]) moveEdgeOut(v, *side);
+      else moveTo(v, side->point + sigma * side->normal);
+      movedNow[v] = everMoved[v] = 1;
+      return {};
+    });
+    std::erase_if(active, [&](std::uint32_t v) { return !movedNow[v]; });
+  }
+  for (std::uint8_t m : everMoved) moved += m;
   report.garmentVerticesMoved = moved;
   report.deepestMm = depth.empty() ? 0 : *std::ranges::max_element(depth);
 

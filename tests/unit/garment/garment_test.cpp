@@ -14,7 +14,9 @@
 #include "scanstation/body/semantic_body.hpp"
 #include "scanstation/garment/fit.hpp"
 #include "scanstation/garment/length_stroke.hpp"
+#include "scan_fixtures.hpp"
 #include "scanstation/io/mesh_obj.hpp"
+#include "scanstation/rig/rig_toml.hpp"
 #include "scanstation/mesh/mesh_smoothing.hpp"
 #include "scanstation/mesh/mesh_topology.hpp"
 
@@ -27,13 +29,24 @@ struct FittingBody {
   std::optional<DressForm> form;
 };
 
+// A shipped body by name, built from its mesh; "scan:NAME" from a scan of it on the quarter-
+// resolution test rig (a scan's body has bridged, irregular sections).
 FittingBody& fittingBody(const std::string& name) {
   static std::map<std::string, FittingBody> bodies;
   auto found = bodies.find(name);
   if (found != bodies.end()) return found->second;
   FittingBody& b = bodies[name];
-  const TriangleMesh mesh = readObj(std::string(SCANSTATION_SOURCE_DIR "/tests/data/bodies/") + name + "/body.obj").value();
-  b.body = body::buildSemanticBody(*body::meshSections(mesh).value(), {}).value();
+  const bool scanned = name.starts_with("scan:");
+  const std::string bodyName = scanned ? name.substr(5) : name;
+  const TriangleMesh mesh = readObj(std::string(SCANSTATION_SOURCE_DIR "/tests/data/bodies/") + bodyName + "/body.obj").value();
+  if (scanned) {
+    const RigDefinition rig = loadRigToml(SCANSTATION_SOURCE_DIR "/config/rigs/tc2-12-test.toml").value();
+    const auto scene = SynthScene::create(mesh, 700).value();
+    const PointCloud cloud = ScanProcessor(rig).process(test::synthesiseCaptures(rig, scene, {}).value()).value().cloud;
+    b.body = body::buildSemanticBody(*body::cloudSections(cloud).value(), {}).value();
+  } else {
+    b.body = body::buildSemanticBody(*body::meshSections(mesh).value(), {}).value();
+  }
   b.levels = bodyLevels(body::keyLevelsOf(b.body.segmentation), b.body.measurements).value();
   b.form.emplace(DressForm::create(b.body.surface, b.levels).value());
   return b;
@@ -136,12 +149,16 @@ TEST_P(FittedGarmentOnBody, NothingOfItIsInsideTheBodyAndNothingOfTheBodyPokesTh
 
 std::vector<Case> allCases() {
   std::vector<Case> cases;
-  for (const char* body : {"mh_male_average", "mh_female_average", "mh_male_heavy_older"})
+  for (const char* body : {"mh_male_average", "mh_female_average", "mh_male_heavy_older", "scan:mh_female_average"})
     for (const GarmentSpec& g : garmentLibrary()) cases.push_back({body, g.name});
   return cases;
 }
 INSTANTIATE_TEST_SUITE_P(Library, FittedGarmentOnBody, testing::ValuesIn(allCases()),
-                         [](const testing::TestParamInfo<Case>& info) { return info.param.garment + "_on_" + info.param.body; });
+                         [](const testing::TestParamInfo<Case>& info) {
+                           std::string body = info.param.body;
+                           if (body.starts_with("scan:")) body = "scanned_" + body.substr(5);
+                           return info.param.garment + "_on_" + body;
+                         });
 
 class TShirtEase : public testing::TestWithParam<float> {};
 
