@@ -33,7 +33,7 @@ namespace {
 bool isTop(GarmentKind kind) { return kind == GarmentKind::TShirt || kind == GarmentKind::LongSleevedTop; }
 
 ParameterSpec ease(std::string name, std::string what, float value, float max) {
-  return {std::move(name), ParameterKind::Ease, "mm", std::move(what), value, 0, max};
+  return {std::move(name), ParameterKind::Ease, "mm", std::move(what), value, 0, max, {}};
 }
 
 ParameterSpec edge(std::string name, std::string what, float value, float min, float max, std::vector<body::BodyPart> across) {

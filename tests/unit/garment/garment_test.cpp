@@ -154,10 +154,10 @@ std::vector<Case> allCases() {
   return cases;
 }
 INSTANTIATE_TEST_SUITE_P(Library, FittedGarmentOnBody, testing::ValuesIn(allCases()),
-                         [](const testing::TestParamInfo<Case>& info) {
-                           std::string body = info.param.body;
+                         [](const testing::TestParamInfo<Case>& param) {
+                           std::string body = param.param.body;
                            if (body.starts_with("scan:")) body = "scanned_" + body.substr(5);
-                           return info.param.garment + "_on_" + body;
+                           return param.param.garment + "_on_" + body;
                          });
 
 class TShirtEase : public testing::TestWithParam<float> {};
