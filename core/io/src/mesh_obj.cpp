@@ -170,13 +170,6 @@ Status checkWritable(const TriangleMesh& mesh) {
   return {};
 }
 
-template <typename T>
-void appendNumber(std::string& out, T value) {
-  std::array<char, 32> buffer;  // enough for any float in shortest form and any 64-bit integer
-  const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  out.append(buffer.data(), end);
-}
-
 void appendComment(std::string& out, std::string_view comment) {
   while (!comment.empty()) {
     const std::size_t newline = comment.find('\n');
@@ -196,7 +189,7 @@ std::string formatObj(const TriangleMesh& mesh, std::string_view headerComment) 
     out += 'v';
     for (int axis = 0; axis < 3; ++axis) {
       out += ' ';
-      appendNumber(out, v[axis]);
+      text::appendNumber(out, v[axis]);
     }
     out += '\n';
   }
@@ -204,7 +197,7 @@ std::string formatObj(const TriangleMesh& mesh, std::string_view headerComment) 
     out += 'f';
     for (const auto index : t) {
       out += ' ';
-      appendNumber(out, std::uint64_t{index} + 1);
+      text::appendNumber(out, std::uint64_t{index} + 1);
     }
     out += '\n';
   }

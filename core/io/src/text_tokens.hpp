@@ -2,6 +2,7 @@
 // Tokens and numbers of the text formats core/io reads (OBJ, PLY headers and ascii bodies):
 // one implementation, private to this module.
 
+#include <array>
 #include <charconv>
 #include <expected>
 #include <string>
@@ -53,6 +54,14 @@ std::expected<T, std::errc> parseNumber(std::string_view token) {
   if (ec != std::errc{}) return std::unexpected(ec);
   if (ptr != end) return std::unexpected(std::errc::invalid_argument);
   return value;
+}
+
+// Appends a number in its shortest form that reads back exactly.
+template <typename T>
+void appendNumber(std::string& out, T value) {
+  std::array<char, 32> buffer;  // enough for any float in shortest form and any 64-bit integer
+  const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  out.append(buffer.data(), end);
 }
 
 }  // namespace scanstation::text

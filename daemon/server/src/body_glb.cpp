@@ -1,6 +1,6 @@
 #include "scanstation/server/body_glb.hpp"
 
-#include "scanstation/io/mesh_glb.hpp"
+#include "scanstation/io/scene_export.hpp"
 
 namespace scanstation::server {
 namespace {
@@ -19,15 +19,19 @@ constexpr std::array<std::array<float, 4>, body::bodyPartCount> kPartColours = {
 
 }  // namespace
 
-Result<std::string> bodyToGlb(const body::BodySurface& surface) {
-  GlbScene scene;
-  scene.name = "body";
-  scene.mesh = &surface.mesh;
+SceneMesh bodySceneMesh(const body::BodySurface& surface) {
+  SceneMesh mesh{"body", &surface.mesh, {}, {}};
   for (std::size_t p = 0; p < body::bodyPartCount; ++p)
-    scene.materials.push_back({std::string(body::partName(body::BodyPart(p))), kPartColours[p]});
-  scene.triangleMaterials.reserve(surface.faceParts.size());
-  for (body::BodyPart part : surface.faceParts) scene.triangleMaterials.push_back(std::uint32_t(part));
-  return meshToGlb(scene);
+    mesh.materials.push_back({std::string(body::partName(body::BodyPart(p))), kPartColours[p]});
+  mesh.triangleMaterials.reserve(surface.faceParts.size());
+  for (body::BodyPart part : surface.faceParts) mesh.triangleMaterials.push_back(std::uint32_t(part));
+  return mesh;
 }
+
+SceneMesh garmentSceneMesh(const garment::Garment& garment) {
+  return {garment.name, &garment.mesh, {{garment.name, garment.colour}}, {}};
+}
+
+Result<std::string> bodyToGlb(const body::BodySurface& surface) { return sceneToGlb({{bodySceneMesh(surface)}}); }
 
 }  // namespace scanstation::server
