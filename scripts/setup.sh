@@ -12,11 +12,15 @@ packages=(
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libspdlog-dev
   # the daemon: HTTP and events, its store, systemd readiness, watchdog and journal
   libcpp-httplib-dev libsqlite3-dev libsystemd-dev
-  # tests: an independent glTF reader to check the glb writer against
-  libtinygltf-dev
+  # tests: an independent glTF reader to check the glb writer against, and node + npm for the
+  # Khronos glTF validator (tools/gltf-validator)
+  libtinygltf-dev nodejs
   # tests and benchmarks (PCL is the textbook baseline the cloud benchmark compares against)
   libgtest-dev libgmock-dev libbenchmark-dev libpcl-dev
 )
+# npm is Debian's package unless the installed node brings its own (NodeSource's nodejs does, and
+# Debian's npm would conflict with it).
+command -v npm >/dev/null || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -4,6 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+# The Khronos glTF validator that the scene export's test runs, exactly as locked.
+(cd tools/gltf-validator && npm ci --no-audit --no-fund)
 scripts/build.sh
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 
