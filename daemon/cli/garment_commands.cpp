@@ -8,6 +8,7 @@
 #include "scanstation/garment/fit.hpp"
 #include "scanstation/garment/garment_files.hpp"
 #include "scanstation/garment/length_stroke.hpp"
+#include "scanstation/server/body_glb.hpp"
 
 namespace scanstation::cli {
 namespace {
@@ -79,6 +80,18 @@ Result<garment::Parameters> overrides(const DressArguments& args, const garment:
   return out;
 }
 
+// DIR/scene.glb and DIR/scene.obj + scene.mtl: the body, the garment beneath (if any) and the new one.
+Status writeScene(const std::filesystem::path& dir, const body::BodySurface& surface, const garment::Garment* under,
+                  const garment::Garment& garment) {
+  Scene scene{{server::bodySceneMesh(surface)}};
+  if (under) scene.meshes.push_back(server::garmentSceneMesh(*under));
+  scene.meshes.push_back(server::garmentSceneMesh(garment));
+  auto glb = sceneToGlb(scene);
+  if (!glb) return fail(glb.error());
+  if (Status s = writeFile(dir / "scene.glb", std::as_bytes(std::span(*glb))); !s) return s;
+  return writeSceneObj(dir / "scene.obj", scene);
+}
+
 }  // namespace
 
 int runGarments(const GarmentsArguments& args) {
@@ -123,6 +136,8 @@ int runDress(const DressArguments& args) {
   if (!out) return reportError("dress", out.error().message);
   const garment::GarmentRecord record{args.body.string(), args.layerOver ? std::optional(args.layerOver->string()) : std::nullopt};
   if (Status s = garment::writeGarmentFiles(fitted->garment, record, out->path()); !s) return reportError("dress", s.error().message);
+  if (Status s = writeScene(out->path(), body->stored.surface, under ? &*under : nullptr, fitted->garment); !s)
+    return reportError("dress", s.error().message);
   if (Status s = out->commit(); !s) return reportError("dress", s.error().message);
   const garment::FitTimes& t = fitted->times;
   std::printf("wrote %s: %s, %zu triangles; pattern %.1f ms, refined %.1f ms, kept outside the body%s in %.1f ms\n", args.out.c_str(),
