@@ -7,8 +7,8 @@
 #include "scanstation/common/files.hpp"
 #include "scanstation/garment/fit.hpp"
 #include "scanstation/garment/garment_files.hpp"
-#include "scanstation/garment/length_stroke.hpp"
 #include "scanstation/server/body_glb.hpp"
+#include "scanstation/server/dressing.hpp"
 
 namespace scanstation::cli {
 namespace {
@@ -66,15 +66,11 @@ Result<garment::Parameters> overrides(const DressArguments& args, const garment:
     if (!parsed) return fail(parsed.error());
     out[parsed->first] = parsed->second;
   }
-  const auto specs = garment::garmentParameters(spec, form.levels());
   for (const std::string& s : args.strokes) {
     auto parsed = parseStroke(s);
     if (!parsed) return fail(parsed.error());
-    const auto edge = std::ranges::find(specs, parsed->first, &garment::ParameterSpec::name);
-    if (edge == specs.end() || edge->kind != garment::ParameterKind::Edge)
-      return fail(ErrorCode::InvalidInput, fmt::format("--stroke {}: {} has no edge '{}'", s, spec.name, parsed->first));
-    auto height = garment::strokeHeight(parsed->second, form, edge->across);
-    if (!height) return fail(height.error().context("--stroke " + parsed->first));
+    auto height = server::edgeFromStroke(spec, form, parsed->first, parsed->second);
+    if (!height) return fail(height.error().context("--stroke " + s));
     out[parsed->first] = *height;
   }
   return out;
@@ -104,7 +100,7 @@ int runGarments(const GarmentsArguments& args) {
   for (const garment::GarmentSpec& g : garment::garmentLibrary()) {
     std::printf("%s: %s\n", g.name.c_str(), g.description.c_str());
     // Without a body, the edges' numbers are those of a 1750 mm figure; their rules say how they follow a body.
-    const garment::BodyLevels levels = body ? body->levels : garment::BodyLevels{0, 1750, 840, 1090, 1290, 1325, 1515, 1090, 90, {1325, 1325}};
+    const garment::BodyLevels levels = body ? body->levels : server::genericBodyLevels();
     for (const garment::ParameterSpec& p : garment::garmentParameters(g, levels))
       std::printf("  %-12s default %7.1f %-6s range %7.1f to %7.1f   %s\n", p.name.c_str(), p.value, p.unit.c_str(), p.min, p.max, p.description.c_str());
   }

@@ -1,5 +1,5 @@
 // scanstationd: the scan station's daemon. Its lifecycle, in order: validated config ->
-// logging -> store (settling what a crash interrupted) -> rig -> scan service -> HTTP ->
+// logging -> store (settling what a crash interrupted) -> rig -> scan service -> garments -> HTTP ->
 // READY -> the loop (signals, watchdog, retention) -> teardown in reverse.
 //
 // Signals are blocked in every thread and taken by the loop alone (sigtimedwait): SIGTERM or
@@ -118,9 +118,10 @@ int main(int argc, char** argv) {
   auto scans = ScanService::create(**store, events, std::move(*rig),
                                    {config->rigBackend, config->frameTimeout, config->retention});
   if (!scans) return exitWithError(scans.error().message);
+  GarmentService garments(**store, events);
 
   auto http = HttpApi::bind({config->listen, config->maxRequestBytes, config->uiFolder, config->operatorToken}, **scans,
-                            **store, events);
+                            garments, **store, events);
   if (!http) return exitWithError(http.error().message);
   (*http)->start();
   const std::string address = "http://" + config->listen.host + ":" + std::to_string((*http)->port());

@@ -6,12 +6,12 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 # The body and garments as export scenes, also for the command-line tool (without the server).
 scanstation_module(NAME dressing
-  SOURCES src/body_glb.cpp
+  SOURCES src/body_glb.cpp src/dressing.cpp
   PUBLIC_DEPS scanstation::body scanstation::garment scanstation::io)
 scanstation_module(NAME server
   SOURCES src/config.cpp src/scan_record.cpp src/store.cpp src/event_bus.cpp src/access.cpp
-    src/scan_service.cpp src/http_api.cpp src/systemd.cpp
+    src/scan_service.cpp src/garment_service.cpp src/http_api.cpp src/systemd.cpp
   PUBLIC_DEPS scanstation::pipeline scanstation::body scanstation::dressing
-  PRIVATE_DEPS scanstation::common tomlplusplus::tomlplusplus SQLite::SQLite3 PkgConfig::HTTPLIB PkgConfig::SYSTEMD
+  PRIVATE_DEPS scanstation::common scanstation::garment tomlplusplus::tomlplusplus SQLite::SQLite3 PkgConfig::HTTPLIB PkgConfig::SYSTEMD
     spdlog::spdlog)
 target_compile_definitions(scanstation_server PRIVATE SCANSTATION_VERSION="${PROJECT_VERSION}")

@@ -26,6 +26,7 @@ using httplib::Response;
 constexpr std::size_t kServerThreads = 64;
 constexpr auto kEventStreamPing = std::chrono::seconds(1);
 constexpr const char* kIdPattern = "([^/]+)";
+constexpr const char* kGarmentIdPattern = "([^/.]+)";  // no dot: {gid}.glb is a path of its own
 
 // httplib 0.11 listens with a backlog of 5: a burst of new connections (clients reconnecting
 // after a keep-alive ends, a kiosk and its viewers at once) overflows it, and each connection
@@ -76,10 +77,60 @@ HttpError statusError(int status, const Request& req) {
   }
 }
 
+// A garment request the library refuses (an unknown pattern or parameter, a value out of range,
+// a stroke that misses the body) is well-formed but cannot be made: 422, with what was wrong.
+HttpError garmentError(const Error& error) {
+  if (error.code == ErrorCode::InvalidInput) return {422, "invalid_garment", error.message};
+  return httpError(error);
+}
+
+Result<std::vector<body::Point2>> strokeFromJson(const std::string& edge, const nlohmann::json& points) {
+  const std::string what = "strokes." + edge + ": must be a list of points [x, y] (front view, mm)";
+  if (!points.is_array() || points.empty()) return fail(ErrorCode::InvalidInput, what);
+  std::vector<body::Point2> stroke;
+  for (const nlohmann::json& p : points) {
+    if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) return fail(ErrorCode::InvalidInput, what);
+    stroke.emplace_back(p[0].get<float>(), p[1].get<float>());
+  }
+  return stroke;
+}
+
+// {"pattern": NAME, "params": {NAME: NUMBER}, "strokes": {EDGE: [[x, y], ...]}, "over": GID}, each
+// field optional here (the handler says which it needs); a malformed one is a 400.
+Result<GarmentRequest> garmentRequestFromJson(const std::string& text) {
+  const nlohmann::json body = nlohmann::json::parse(text, nullptr, false);
+  if (body.is_discarded() || !body.is_object())
+    return fail(ErrorCode::InvalidInput, "the body must be a JSON object: {\"pattern\": NAME, \"params\": {...}}");
+  GarmentRequest request;
+  for (const auto& [key, value] : body.items()) {
+    if (key == "pattern" || key == "over") {
+      if (!value.is_string()) return fail(ErrorCode::InvalidInput, key + ": must be a string");
+      (key == "pattern" ? request.pattern : request.over) = value.get<std::string>();
+    } else if (key == "params") {
+      if (!value.is_object()) return fail(ErrorCode::InvalidInput, "params: must be an object of numbers");
+      for (const auto& [name, number] : value.items()) {
+        if (!number.is_number()) return fail(ErrorCode::InvalidInput, "params." + name + ": must be a number");
+        request.parameters[name] = number.get<float>();
+      }
+    } else if (key == "strokes") {
+      if (!value.is_object()) return fail(ErrorCode::InvalidInput, "strokes: must be an object, edge -> points");
+      for (const auto& [edge, points] : value.items()) {
+        auto stroke = strokeFromJson(edge, points);
+        if (!stroke) return fail(stroke.error());
+        request.strokes[edge] = std::move(*stroke);
+      }
+    } else {
+      return fail(ErrorCode::InvalidInput, "unknown field '" + key + "' (a garment takes pattern, params, strokes, over)");
+    }
+  }
+  return request;
+}
+
 // Who is calling, once the route's access check passed.
 struct Caller {
-  std::string actor;  // "public", "customer", "operator"
-  std::string scanId; // the {id} of the path, when it has one
+  std::string actor;      // "public", "customer", "operator"
+  std::string scanId;     // the {id} of the path, when it has one
+  std::string garmentId;  // the {gid} of the path, when it has one
 };
 
 }  // namespace
@@ -93,13 +144,15 @@ struct HttpApi::Impl {
 
   HttpOptions options;
   ScanService& scans;
+  GarmentService& garments;
   Store& store;
   EventBus& events;
   StationServer server;
   int port = 0;
   std::thread listener;
 
-  Impl(HttpOptions o, ScanService& s, Store& st, EventBus& e) : options(std::move(o)), scans(s), store(st), events(e) {}
+  Impl(HttpOptions o, ScanService& s, GarmentService& g, Store& st, EventBus& e)
+      : options(std::move(o)), scans(s), garments(g), store(st), events(e) {}
 
   // The one table of the API: every endpoint, who may call it, what answers it.
   static const std::vector<Route>& routes() {
@@ -111,6 +164,16 @@ struct HttpApi::Impl {
         {{"DELETE", "/api/v1/scans/{id}", Access::ScanOwner}, &Impl::deleteScan},
         {{"GET", "/api/v1/scans/{id}/measurements", Access::ScanOwner}, &Impl::getMeasurements},
         {{"GET", "/api/v1/scans/{id}/body.glb", Access::ScanOwner}, &Impl::getBodyGlb},
+        {{"GET", "/api/v1/garments", Access::Public}, &Impl::getGarmentLibrary},
+        {{"GET", "/api/v1/scans/{id}/garments", Access::ScanOwner}, &Impl::listGarments},
+        {{"POST", "/api/v1/scans/{id}/garments", Access::ScanOwner}, &Impl::postGarment},
+        {{"GET", "/api/v1/scans/{id}/garments/{gid}", Access::ScanOwner}, &Impl::getGarment},
+        {{"PATCH", "/api/v1/scans/{id}/garments/{gid}", Access::ScanOwner}, &Impl::patchGarment},
+        {{"DELETE", "/api/v1/scans/{id}/garments/{gid}", Access::ScanOwner}, &Impl::deleteGarment},
+        {{"GET", "/api/v1/scans/{id}/garments/{gid}.glb", Access::ScanOwner}, &Impl::getGarmentGlb},
+        {{"GET", "/api/v1/scans/{id}/scene.glb", Access::ScanOwner}, &Impl::getSceneGlb},
+        {{"GET", "/api/v1/scans/{id}/scene.obj", Access::ScanOwner}, &Impl::getSceneObj},
+        {{"GET", "/api/v1/scans/{id}/scene.mtl", Access::ScanOwner}, &Impl::getSceneMtl},
         {{"GET", "/api/v1/operator/scans", Access::Operator}, &Impl::listScans},
         {{"DELETE", "/api/v1/operator/scans", Access::Operator}, &Impl::deleteAllScans},
         {{"POST", "/api/v1/operator/test-scan", Access::Operator}, &Impl::postTestScan},
@@ -120,7 +183,8 @@ struct HttpApi::Impl {
   }
 
   static std::string routePattern(const std::string& path) {
-    std::string pattern = std::regex_replace(path, std::regex(R"(\{id\})"), kIdPattern);
+    std::string pattern = std::regex_replace(path, std::regex(R"(\{gid\})"), kGarmentIdPattern);
+    pattern = std::regex_replace(pattern, std::regex(R"(\{id\})"), kIdPattern);
     return std::regex_replace(pattern, std::regex(R"(\.)"), R"(\.)");
   }
 
@@ -132,6 +196,7 @@ struct HttpApi::Impl {
       const std::string pattern = routePattern(route.info.path);
       if (route.info.method == "GET") server.Get(pattern, handler);
       if (route.info.method == "POST") server.Post(pattern, handler);
+      if (route.info.method == "PATCH") server.Patch(pattern, handler);
       if (route.info.method == "DELETE") server.Delete(pattern, handler);
     }
     // A known path with a method it does not take: 405, and the methods it does take.
@@ -145,15 +210,16 @@ struct HttpApi::Impl {
       const std::string pattern = routePattern(path);
       if (!methods.contains("GET")) server.Get(pattern, refuse);
       if (!methods.contains("POST")) server.Post(pattern, refuse);
+      if (!methods.contains("PATCH")) server.Patch(pattern, refuse);
       if (!methods.contains("DELETE")) server.Delete(pattern, refuse);
       server.Put(pattern, refuse);
-      server.Patch(pattern, refuse);
     }
   }
 
   void dispatch(const Route& route, const Request& req, Response& res) {
     Caller caller;
     if (req.matches.size() > 1) caller.scanId = req.matches[1];
+    if (req.matches.size() > 2) caller.garmentId = req.matches[2];
     if (auto denied = authorize(route.info.access, req, caller)) return sendError(res, *denied);
     (this->*route.handle)(req, res, caller);
   }
@@ -292,6 +358,7 @@ struct HttpApi::Impl {
 
   void deleteScan(const Request&, Response& res, const Caller& caller) {
     if (auto ok = scans.remove(caller.scanId, caller.actor); !ok) return sendError(res, httpError(ok.error()));
+    garments.forget(caller.scanId);
     sendJson(res, 200, {{"id", caller.scanId}, {"state", "deleted"}});
   }
 
@@ -301,6 +368,91 @@ struct HttpApi::Impl {
 
   void getBodyGlb(const Request&, Response& res, const Caller& caller) {
     sendScanFile(caller, res, "body.glb", "model/gltf-binary");
+  }
+
+  // The library; on a scan's body (?scan=ID, with that scan's token) or on an average figure.
+  void getGarmentLibrary(const Request& req, Response& res, const Caller&) {
+    std::optional<std::string> scanId;
+    if (req.has_param("scan")) {
+      Caller owner;
+      owner.scanId = req.get_param_value("scan");
+      if (auto denied = authorize(Access::ScanOwner, req, owner)) return sendError(res, *denied);
+      scanId = owner.scanId;
+    }
+    auto library = garments.library(scanId);
+    if (!library) return sendError(res, garmentError(library.error()));
+    sendJson(res, 200, *library);
+  }
+
+  void listGarments(const Request&, Response& res, const Caller& caller) {
+    auto rows = garments.list(caller.scanId);
+    if (!rows) return sendError(res, garmentError(rows.error()));
+    nlohmann::json list = nlohmann::json::array();
+    for (const GarmentRow& row : *rows) list.push_back(garmentToJson(row));
+    sendJson(res, 200, {{"garments", list}});
+  }
+
+  void postGarment(const Request& req, Response& res, const Caller& caller) {
+    auto request = garmentRequestFromJson(req.body);
+    if (!request) return sendError(res, httpError(request.error()));
+    if (request->pattern.empty())
+      return sendError(res, {400, "bad_request", "pattern: required (GET /api/v1/garments lists the library)"});
+    auto made = garments.create(caller.scanId, *request);
+    if (!made) return sendError(res, garmentError(made.error()));
+    res.set_header("Location", "/api/v1/scans/" + caller.scanId + "/garments/" + made->id);
+    sendJson(res, 201, garmentToJson(*made));
+  }
+
+  void getGarment(const Request&, Response& res, const Caller& caller) {
+    auto row = garments.find(caller.scanId, caller.garmentId);
+    if (!row) return sendError(res, garmentError(row.error()));
+    sendJson(res, 200, garmentToJson(*row));
+  }
+
+  void patchGarment(const Request& req, Response& res, const Caller& caller) {
+    auto request = garmentRequestFromJson(req.body);
+    if (!request) return sendError(res, httpError(request.error()));
+    auto changed = garments.update(caller.scanId, caller.garmentId, *request);
+    if (!changed) return sendError(res, garmentError(changed.error()));
+    nlohmann::json refitted = nlohmann::json::array();
+    for (std::size_t i = 1; i < changed->size(); ++i) refitted.push_back((*changed)[i].id);
+    sendJson(res, 200, {{"garment", garmentToJson(changed->front())}, {"refitted", refitted}});
+  }
+
+  void deleteGarment(const Request&, Response& res, const Caller& caller) {
+    if (auto ok = garments.remove(caller.scanId, caller.garmentId); !ok) return sendError(res, garmentError(ok.error()));
+    sendJson(res, 200, {{"id", caller.garmentId}, {"state", "deleted"}});
+  }
+
+  void getGarmentGlb(const Request&, Response& res, const Caller& caller) {
+    auto glb = garments.garmentGlb(caller.scanId, caller.garmentId);
+    if (!glb) return sendError(res, garmentError(glb.error()));
+    res.set_content(std::move(*glb), "model/gltf-binary");
+  }
+
+  // The scene's files as downloads under their own names, so that scene.obj's `mtllib scene.mtl`
+  // finds the MTL beside it (the next endpoint) once both are saved.
+  static void sendDownload(Response& res, std::string bytes, const char* contentType, const char* fileName) {
+    res.set_header("Content-Disposition", std::string("attachment; filename=\"") + fileName + "\"");
+    res.set_content(std::move(bytes), contentType);
+  }
+
+  void getSceneGlb(const Request&, Response& res, const Caller& caller) {
+    auto glb = garments.sceneGlb(caller.scanId);
+    if (!glb) return sendError(res, garmentError(glb.error()));
+    sendDownload(res, std::move(*glb), "model/gltf-binary", "scene.glb");
+  }
+
+  void getSceneObj(const Request&, Response& res, const Caller& caller) {
+    auto obj = garments.sceneObj(caller.scanId, "scene.mtl");
+    if (!obj) return sendError(res, garmentError(obj.error()));
+    sendDownload(res, std::move(obj->obj), "model/obj", "scene.obj");
+  }
+
+  void getSceneMtl(const Request&, Response& res, const Caller& caller) {
+    auto obj = garments.sceneObj(caller.scanId, "scene.mtl");
+    if (!obj) return sendError(res, garmentError(obj.error()));
+    sendDownload(res, std::move(obj->mtl), "model/mtl", "scene.mtl");
   }
 
   void listScans(const Request&, Response& res, const Caller&) {
@@ -314,6 +466,7 @@ struct HttpApi::Impl {
   void deleteAllScans(const Request&, Response& res, const Caller& caller) {
     auto removed = scans.removeAll(caller.actor);
     if (!removed) return sendError(res, httpError(removed.error()));
+    garments.forgetAll();
     sendJson(res, 200, {{"deleted", *removed}});
   }
 
@@ -341,9 +494,9 @@ HttpApi::HttpApi(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 HttpApi::~HttpApi() { stop(); }
 
-Result<std::unique_ptr<HttpApi>> HttpApi::bind(const HttpOptions& options, ScanService& scans, Store& store,
-                                               EventBus& events) {
-  auto impl = std::make_unique<Impl>(options, scans, store, events);
+Result<std::unique_ptr<HttpApi>> HttpApi::bind(const HttpOptions& options, ScanService& scans, GarmentService& garments,
+                                               Store& store, EventBus& events) {
+  auto impl = std::make_unique<Impl>(options, scans, garments, store, events);
   StationServer& server = impl->server;
   server.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
   server.set_payload_max_length(options.maxRequestBytes);

@@ -3,13 +3,14 @@
 #include <sqlite3.h>
 
 #include <chrono>
+#include <set>
 
 
 namespace scanstation::server {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr int kSchemaVersion = 1;
+constexpr int kSchemaVersion = 2;  // 2: garments
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS scans (
@@ -27,6 +28,17 @@ CREATE TABLE IF NOT EXISTS sessions (
   scan_id TEXT NOT NULL REFERENCES scans(id) ON DELETE CASCADE,
   created_at_ms INTEGER NOT NULL
 );
+CREATE TABLE IF NOT EXISTS garments (
+  id TEXT PRIMARY KEY,
+  scan_id TEXT NOT NULL REFERENCES scans(id) ON DELETE CASCADE,
+  pattern TEXT NOT NULL,
+  parameters TEXT NOT NULL,
+  over TEXT NOT NULL DEFAULT '',
+  revision INTEGER NOT NULL,
+  created_at_ms INTEGER NOT NULL,
+  updated_at_ms INTEGER NOT NULL
+);
+CREATE INDEX IF NOT EXISTS garments_of_scan ON garments(scan_id);
 CREATE TABLE IF NOT EXISTS audit (
   seq INTEGER PRIMARY KEY AUTOINCREMENT,
   at_ms INTEGER NOT NULL,
@@ -113,6 +125,12 @@ Result<ScanRecord> scanFromRow(const Statement& row) {
   scan.createdAtMs = row.integer(6);
   scan.updatedAtMs = row.integer(7);
   return scan;
+}
+
+constexpr const char* kGarmentColumns = "id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms";
+
+GarmentRow garmentFromRow(const Statement& row) {
+  return {row.text(0), row.text(1), row.text(2), row.text(3), row.text(4), row.integer(5), row.integer(6), row.integer(7)};
 }
 
 // Staging folders (".NAME.partial-..."), folders being deleted (".deleting-...") and temp
@@ -206,8 +224,71 @@ Status Store::recover() {
       continue;
     }
     recovery_.removedLeftovers += removeLeftoversIn(entry.path());
+    if (auto ok = removeStaleGarmentFolders(id); !ok) return ok;
   }
   return {};
+}
+
+Status Store::removeStaleGarmentFolders(const std::string& scanId) {
+  auto garments = listGarments(scanId);
+  if (!garments) return fail(garments.error());
+  std::set<fs::path> current;
+  for (const GarmentRow& g : *garments) current.insert(garmentFolder(g));
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(scanFolder(scanId) / "garments", ec))
+    if (!current.contains(entry.path())) {
+      // Staging leftovers, and revisions a crash left behind (new ones never recorded, old ones not yet removed).
+      fs::remove_all(entry.path(), ec);
+      ++recovery_.removedLeftovers;
+    }
+  return {};
+}
+
+fs::path Store::garmentFolder(const GarmentRow& garment) const {
+  return scanFolder(garment.scanId) / "garments" / (garment.id + "." + std::to_string(garment.revision));
+}
+
+Status Store::insertGarment(const GarmentRow& g) {
+  std::lock_guard lock(mutex_);
+  Statement insert(db_, "INSERT INTO garments (id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms) "
+                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+  return insert.bind(1, g.id).bind(2, g.scanId).bind(3, g.pattern).bind(4, g.parameters).bind(5, g.over).bind(6, g.revision)
+      .bind(7, g.createdAtMs).bind(8, g.updatedAtMs).run();
+}
+
+Status Store::updateGarment(const GarmentRow& g) {
+  std::lock_guard lock(mutex_);
+  Statement update(db_, "UPDATE garments SET parameters = ?, revision = ?, updated_at_ms = ? WHERE scan_id = ? AND id = ?");
+  return update.bind(1, g.parameters).bind(2, g.revision).bind(3, g.updatedAtMs).bind(4, g.scanId).bind(5, g.id).run();
+}
+
+Status Store::deleteGarment(const std::string& scanId, const std::string& id) {
+  std::lock_guard lock(mutex_);
+  Statement remove(db_, "DELETE FROM garments WHERE scan_id = ? AND id = ?");
+  return remove.bind(1, scanId).bind(2, id).run();
+}
+
+Result<std::optional<GarmentRow>> Store::findGarment(const std::string& scanId, const std::string& id) const {
+  std::lock_guard lock(mutex_);
+  Statement select(db_, (std::string("SELECT ") + kGarmentColumns + " FROM garments WHERE scan_id = ? AND id = ?").c_str());
+  select.bind(1, scanId).bind(2, id);
+  auto row = select.step();
+  if (!row) return fail(row.error());
+  if (!*row) return std::optional<GarmentRow>();
+  return std::optional<GarmentRow>(garmentFromRow(select));
+}
+
+Result<std::vector<GarmentRow>> Store::listGarments(const std::string& scanId) const {
+  std::lock_guard lock(mutex_);
+  Statement select(db_, (std::string("SELECT ") + kGarmentColumns + " FROM garments WHERE scan_id = ? ORDER BY created_at_ms, rowid").c_str());
+  select.bind(1, scanId);
+  std::vector<GarmentRow> garments;
+  for (;;) {
+    auto row = select.step();
+    if (!row) return fail(row.error());
+    if (!*row) return garments;
+    garments.push_back(garmentFromRow(select));
+  }
 }
 
 Status Store::insertScan(const ScanRecord& scan, const std::optional<std::string>& tokenHash) {
@@ -287,7 +368,7 @@ Status Store::removeScanFiles(const std::string& id) const {
 Status Store::deleteScan(const std::string& id) {
   if (auto ok = removeScanFiles(id); !ok) return ok;
   std::lock_guard lock(mutex_);
-  // The token goes with its scan (ON DELETE CASCADE).
+  // The token and the garments' rows go with their scan (ON DELETE CASCADE).
   Statement remove(db_, "DELETE FROM scans WHERE id = ?");
   return remove.bind(1, id).run();
 }

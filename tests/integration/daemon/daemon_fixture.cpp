@@ -26,7 +26,8 @@ std::size_t DaemonTest::rowsOfScan(const std::string& id) const {
   const fs::path file = dataFolder() / "scans.db";
   EXPECT_EQ(sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK) << file;
   std::size_t rows = 0;
-  for (const char* sql : {"SELECT count(*) FROM scans WHERE id = ?", "SELECT count(*) FROM sessions WHERE scan_id = ?"}) {
+  for (const char* sql : {"SELECT count(*) FROM scans WHERE id = ?", "SELECT count(*) FROM sessions WHERE scan_id = ?",
+                          "SELECT count(*) FROM garments WHERE scan_id = ?"}) {
     sqlite3_stmt* statement = nullptr;
     EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &statement, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
     sqlite3_bind_text(statement, 1, id.c_str(), -1, SQLITE_TRANSIENT);

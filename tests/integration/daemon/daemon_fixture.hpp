@@ -37,7 +37,7 @@ class DaemonTest : public ::testing::Test {
 
   // POST /api/v1/scans with consent; checks the 202 against the API document.
   static StartedScanResponse postScan(const DaemonProcess& daemon);
-  // Rows of the scan in the store's tables (scans, sessions), read straight from scans.db.
+  // Rows of the scan in the store's tables (scans, sessions, garments), read straight from scans.db.
   std::size_t rowsOfScan(const std::string& id) const;
   // Entries under DATA/scans/ that are staging leftovers or temp files, anywhere below.
   std::vector<std::filesystem::path> halfWritten() const;

@@ -14,6 +14,7 @@
 
 #include "scanstation/server/config.hpp"
 #include "scanstation/server/event_bus.hpp"
+#include "scanstation/server/garment_service.hpp"
 #include "scanstation/server/scan_service.hpp"
 #include "scanstation/server/store.hpp"
 
@@ -26,7 +27,7 @@ enum class Access {
 };
 
 struct EndpointInfo {
-  std::string method;  // GET, POST, DELETE
+  std::string method;  // GET, POST, PATCH, DELETE
   std::string path;    // as in the OpenAPI document: /api/v1/scans/{id}
   Access access = Access::Public;
 };
@@ -43,8 +44,8 @@ struct HttpOptions {
 class HttpApi {
  public:
   // Binds the listening socket (port 0: any free one); requests wait in its backlog until start().
-  static Result<std::unique_ptr<HttpApi>> bind(const HttpOptions& options, ScanService& scans, Store& store,
-                                               EventBus& events);
+  static Result<std::unique_ptr<HttpApi>> bind(const HttpOptions& options, ScanService& scans, GarmentService& garments,
+                                               Store& store, EventBus& events);
   ~HttpApi();
   HttpApi(const HttpApi&) = delete;
   HttpApi& operator=(const HttpApi&) = delete;

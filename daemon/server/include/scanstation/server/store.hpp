@@ -3,9 +3,13 @@
 // customers' access tokens, the audit log) and scans/<id>/, each scan's artefacts, every one
 // written atomically (a stage's folder appears complete or not at all).
 //
+// A scan's garments: a row each (its pattern, parameters, the garment it is worn over, its
+// revision) and their files in scans/<id>/garments/<gid>.<revision>/ (a folder that appears
+// whole; a change writes the next revision, then moves the row to it, then removes the old one).
+//
 // At open, whatever a crash interrupted is settled: scans still capturing or processing are
 // marked failed ("interrupted by a restart") and lose their files, staging leftovers and
-// folders of no scan are removed. So nothing half-written is ever served.
+// folders of no scan, and garment folders of no garment's current revision are removed. So nothing half-written is ever served.
 //
 // Threads: every call may come from any thread (one connection, one lock).
 
@@ -30,6 +34,17 @@ struct AuditEntry {
   std::string action;  // "scan-created", "scan-deleted", ...
   std::string scanId;
   std::string detail;
+};
+
+struct GarmentRow {
+  std::string id;      // 16 lower-case hex digits
+  std::string scanId;
+  std::string pattern;
+  std::string parameters;  // a JSON object, name -> value
+  std::string over;        // the garment it is worn over; empty if none
+  std::int64_t revision = 1;
+  std::int64_t createdAtMs = 0;
+  std::int64_t updatedAtMs = 0;
 };
 
 struct RecoveryReport {
@@ -59,6 +74,14 @@ class Store {
   Status deleteScan(const std::string& id);
   // Every file of the scan, its row kept (a failed scan keeps only its reason).
   Status removeScanFiles(const std::string& id) const;
+  // The folder of a garment's files at one revision.
+  std::filesystem::path garmentFolder(const GarmentRow& garment) const;
+  Status insertGarment(const GarmentRow& garment);
+  // Its parameters, revision and updated_at_ms.
+  Status updateGarment(const GarmentRow& garment);
+  Status deleteGarment(const std::string& scanId, const std::string& id);
+  Result<std::optional<GarmentRow>> findGarment(const std::string& scanId, const std::string& id) const;
+  Result<std::vector<GarmentRow>> listGarments(const std::string& scanId) const;  // oldest first
   Status audit(const AuditEntry& entry);
   Result<std::vector<AuditEntry>> auditLog() const;  // oldest first
 
@@ -66,6 +89,7 @@ class Store {
   Store(std::filesystem::path dataFolder, sqlite3* db);
   Status execute(const std::string& sql) const;
   Status recover();
+  Status removeStaleGarmentFolders(const std::string& scanId);
 
   std::filesystem::path dataFolder_;
   sqlite3* db_;

@@ -1,0 +1,82 @@
+#pragma once
+// A ready scan's pattern garments: made from the library on the scan's body, changed (new
+// parameters or length strokes: a drag on the touch screen), exported with the body as a scene,
+// removed. Each garment's files are written whole (a new revision's folder, then its row, then
+// the old folder goes), and every change is published as a "garment" event.
+//
+// The body's dress form (its surface, sections and distance field) is read once per scan and
+// kept, with the garments fitted on it, so that a change costs only the fit. A garment worn over
+// a changed one is fitted again over it, and so on up the layers.
+//
+// Threads: called from the HTTP threads; one fit at a time (the fits use every core).
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scanstation/body/section.hpp"
+#include "scanstation/garment/pattern.hpp"
+#include "scanstation/io/scene_export.hpp"
+#include "scanstation/server/event_bus.hpp"
+#include "scanstation/server/store.hpp"
+
+namespace scanstation::server {
+
+// What a client asks of a garment: the pattern (when making it), parameter values, and length
+// strokes (edge name -> front-view polyline, body millimetres), which set their edges' heights.
+struct GarmentRequest {
+  std::string pattern;
+  garment::Parameters parameters;
+  std::map<std::string, std::vector<body::Point2>> strokes;
+  std::string over;  // the garment it is worn over; empty: on the body
+};
+
+class GarmentService {
+ public:
+  GarmentService(Store& store, EventBus& events);
+  ~GarmentService();
+
+  // The library, each garment's parameters on the scan's body (or on an average figure).
+  Result<nlohmann::json> library(const std::optional<std::string>& scanId);
+
+  // Errors: NotFound (the scan, or a garment of it), InvalidState (the scan has no body yet;
+  // a garment that another is worn over cannot go), InvalidInput (an unknown pattern or
+  // parameter, a value out of range, a stroke that misses the body, `over` naming no garment).
+  Result<GarmentRow> create(const std::string& scanId, const GarmentRequest& request);
+  // Only parameters and strokes change; returns the garment and every one refitted over it.
+  Result<std::vector<GarmentRow>> update(const std::string& scanId, const std::string& id, const GarmentRequest& request);
+  Result<GarmentRow> find(const std::string& scanId, const std::string& id);
+  Result<std::vector<GarmentRow>> list(const std::string& scanId);
+  Status remove(const std::string& scanId, const std::string& id);
+  Result<std::string> garmentGlb(const std::string& scanId, const std::string& id);
+  // The body and every garment of the scan.
+  Result<std::string> sceneGlb(const std::string& scanId);
+  Result<SceneObj> sceneObj(const std::string& scanId, const std::string& mtlFileName);
+
+  // Drops what is kept of a scan (it was deleted), or of every scan.
+  void forget(const std::string& scanId);
+  void forgetAll();
+
+  struct Dressing;
+
+ private:
+  Result<Dressing*> dressing(const std::string& scanId);
+  Result<Scene> scene(Dressing& dressing, const std::vector<GarmentRow>& rows);
+  Result<const garment::Garment*> fitted(Dressing& dressing, const GarmentRow& row);
+  Result<garment::Parameters> parametersOf(const Dressing& dressing, const garment::GarmentSpec& spec,
+                                           garment::Parameters base, const GarmentRequest& request) const;
+  Status fitAndStore(Dressing& dressing, GarmentRow& row, const garment::Parameters& parameters, bool isNew);
+
+  Store& store_;
+  EventBus& events_;
+  std::mutex mutex_;
+  std::map<std::string, std::unique_ptr<Dressing>> dressings_;
+  std::vector<std::string> recent_;  // the dressings' scans, least recently used first
+};
+
+nlohmann::json garmentToJson(const GarmentRow& garment);
+
+}  // namespace scanstation::server

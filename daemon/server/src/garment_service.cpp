@@ -1,0 +1,314 @@
+#include "scanstation/server/garment_service.hpp"
+
+#include <algorithm>
+#include <deque>
+
+#include "scanstation/common/files.hpp"
+#include "scanstation/common/logging.hpp"
+#include "scanstation/garment/fit.hpp"
+#include "scanstation/garment/garment_files.hpp"
+#include "scanstation/server/access.hpp"
+#include "scanstation/server/body_glb.hpp"
+#include "scanstation/server/dressing.hpp"
+
+namespace scanstation::server {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr std::size_t kGarmentIdBytes = 8;
+// Dress forms kept at once: the kiosk's scan and a few an operator looks at. Each holds a body
+// surface with its distance field (tens of megabytes).
+constexpr std::size_t kKeptDressings = 4;
+
+const char* kindName(garment::ParameterKind kind) {
+  switch (kind) {
+    case garment::ParameterKind::Ease: return "ease";
+    case garment::ParameterKind::Edge: return "edge";
+    case garment::ParameterKind::Density: return "density";
+  }
+  return "ease";
+}
+
+nlohmann::json parametersToJson(const garment::Parameters& parameters) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, value] : parameters) out[name] = value;
+  return out;
+}
+
+garment::Parameters parametersFromRow(const GarmentRow& row) {
+  garment::Parameters out;
+  const nlohmann::json stored = nlohmann::json::parse(row.parameters, nullptr, false);
+  if (stored.is_object())
+    for (const auto& [name, value] : stored.items())
+      if (value.is_number()) out[name] = value.get<float>();
+  return out;
+}
+
+}  // namespace
+
+struct GarmentService::Dressing {
+  body::StoredBody body;
+  std::optional<garment::DressForm> form;  // on body.surface, which therefore never moves
+  std::map<std::string, garment::Garment> garments;  // by id, each at its row's revision
+};
+
+nlohmann::json garmentToJson(const GarmentRow& g) {
+  return {{"id", g.id},
+          {"scan", g.scanId},
+          {"pattern", g.pattern},
+          {"params", nlohmann::json::parse(g.parameters, nullptr, false)},
+          {"over", g.over.empty() ? nlohmann::json(nullptr) : nlohmann::json(g.over)},
+          {"revision", g.revision},
+          {"created_at", rfc3339(g.createdAtMs)},
+          {"updated_at", rfc3339(g.updatedAtMs)}};
+}
+
+GarmentService::GarmentService(Store& store, EventBus& events) : store_(store), events_(events) {}
+
+GarmentService::~GarmentService() = default;
+
+Result<GarmentService::Dressing*> GarmentService::dressing(const std::string& scanId) {
+  auto scan = store_.findScan(scanId);
+  if (!scan) return fail(scan.error());
+  if (!*scan) return fail(ErrorCode::NotFound, "no scan " + scanId);
+  if ((*scan)->state != ScanState::Ready)
+    return fail(ErrorCode::InvalidState, "scan " + scanId + " is " + std::string(toString((*scan)->state)) +
+                                             ": garments need its body, which a ready scan has");
+  std::erase(recent_, scanId);
+  recent_.push_back(scanId);
+  if (auto kept = dressings_.find(scanId); kept != dressings_.end()) return kept->second.get();
+
+  auto made = std::make_unique<Dressing>();
+  auto stored = body::readSemanticBody(store_.scanFolder(scanId) / "body");
+  if (!stored) return fail(stored.error());
+  made->body = std::move(*stored);
+  auto levels = garment::bodyLevels(made->body.levels, made->body.measurements);
+  if (!levels) return fail(levels.error().context("scan " + scanId));
+  auto form = garment::DressForm::create(made->body.surface, *levels);
+  if (!form) return fail(form.error().context("scan " + scanId));
+  made->form.emplace(std::move(*form));
+  if (recent_.size() > kKeptDressings) {
+    dressings_.erase(recent_.front());
+    recent_.erase(recent_.begin());
+  }
+  return (dressings_[scanId] = std::move(made)).get();
+}
+
+Result<const garment::Garment*> GarmentService::fitted(Dressing& dressing, const GarmentRow& row) {
+  if (auto kept = dressing.garments.find(row.id); kept != dressing.garments.end()) return &kept->second;
+  auto read = garment::readGarment(store_.garmentFolder(row));
+  if (!read) return fail(read.error());
+  return &(dressing.garments[row.id] = std::move(*read));
+}
+
+Result<garment::Parameters> GarmentService::parametersOf(const Dressing& dressing, const garment::GarmentSpec& spec,
+                                                         garment::Parameters base, const GarmentRequest& request) const {
+  for (const auto& [name, value] : request.parameters) base[name] = value;
+  for (const auto& [edge, stroke] : request.strokes) {
+    auto height = edgeFromStroke(spec, *dressing.form, edge, stroke);
+    if (!height) return fail(height.error().context("strokes." + edge));
+    base[edge] = *height;
+  }
+  return garment::resolveParameters(spec, dressing.form->levels(), base);
+}
+
+Status GarmentService::fitAndStore(Dressing& dressing, GarmentRow& row, const garment::Parameters& parameters, bool isNew) {
+  auto spec = garment::findGarment(row.pattern);
+  if (!spec) return fail(spec.error());
+  const garment::Garment* under = nullptr;
+  if (!row.over.empty()) {
+    auto overRow = store_.findGarment(row.scanId, row.over);
+    if (!overRow) return fail(overRow.error());
+    if (!*overRow) return fail(ErrorCode::InvalidInput, "over: scan " + row.scanId + " has no garment " + row.over);
+    auto beneath = fitted(dressing, **overRow);
+    if (!beneath) return fail(beneath.error());
+    under = *beneath;
+  }
+  auto fit = garment::fitGarment(*dressing.form, **spec, parameters, under);
+  if (!fit) return fail(fit.error().context(row.pattern));
+  auto glb = sceneToGlb({{garmentSceneMesh(fit->garment)}});
+  if (!glb) return fail(glb.error());
+
+  GarmentRow next = row;
+  next.parameters = parametersToJson(parameters).dump();
+  next.updatedAtMs = unixMillisecondsNow();
+  if (!isNew) ++next.revision;
+  const fs::path folder = store_.garmentFolder(next);
+  std::error_code ec;
+  fs::create_directories(folder.parent_path(), ec);
+  if (ec) return fail(ErrorCode::Io, folder.parent_path().string() + ": cannot create: " + ec.message());
+  {
+    // The revision's folder appears whole before its row names it; a crash before the row is
+    // written leaves a folder of no revision, which the next start removes.
+    auto staging = StagingDirectory::create(folder);
+    if (!staging) return fail(staging.error());
+    const garment::GarmentRecord record{"scan " + row.scanId, row.over.empty() ? std::nullopt : std::optional(row.over)};
+    if (Status s = garment::writeGarmentFiles(fit->garment, record, staging->path()); !s) return s;
+    if (Status s = writeFile(staging->path() / "garment.glb", std::as_bytes(std::span(*glb))); !s) return s;
+    if (Status s = staging->commit(); !s) return s;
+  }
+  if (Status s = isNew ? store_.insertGarment(next) : store_.updateGarment(next); !s) {
+    fs::remove_all(folder, ec);
+    return s;
+  }
+  if (!isNew) fs::remove_all(store_.garmentFolder(row), ec);
+  dressing.garments[row.id] = std::move(fit->garment);
+  row = next;
+  events_.publish("garment", {{"scan", row.scanId}, {"id", row.id}, {"pattern", row.pattern}, {"revision", row.revision},
+                              {"change", isNew ? "created" : "updated"}});
+  return {};
+}
+
+Result<nlohmann::json> GarmentService::library(const std::optional<std::string>& scanId) {
+  std::lock_guard lock(mutex_);
+  garment::BodyLevels levels = genericBodyLevels();
+  if (scanId) {
+    auto d = dressing(*scanId);
+    if (!d) return fail(d.error());
+    levels = (*d)->form->levels();
+  }
+  nlohmann::json garments = nlohmann::json::array();
+  for (const garment::GarmentSpec& g : garment::garmentLibrary()) {
+    nlohmann::json parameters = nlohmann::json::array();
+    for (const garment::ParameterSpec& p : garment::garmentParameters(g, levels))
+      parameters.push_back({{"name", p.name}, {"kind", kindName(p.kind)}, {"unit", p.unit}, {"description", p.description},
+                            {"default", p.value}, {"min", p.min}, {"max", p.max}});
+    garments.push_back({{"name", g.name}, {"description", g.description}, {"colour", g.colour}, {"parameters", parameters}});
+  }
+  return nlohmann::json{{"body", scanId ? nlohmann::json(*scanId) : nlohmann::json("generic")}, {"garments", garments}};
+}
+
+Result<GarmentRow> GarmentService::create(const std::string& scanId, const GarmentRequest& request) {
+  std::lock_guard lock(mutex_);
+  auto d = dressing(scanId);
+  if (!d) return fail(d.error());
+  auto spec = garment::findGarment(request.pattern);
+  if (!spec) return fail(spec.error().context("pattern"));
+  auto parameters = parametersOf(**d, **spec, {}, request);
+  if (!parameters) return fail(parameters.error());
+  GarmentRow row{randomHex(kGarmentIdBytes), scanId, request.pattern, "{}", request.over, 1, unixMillisecondsNow(), 0};
+  if (Status s = fitAndStore(**d, row, *parameters, true); !s) return fail(s.error());
+  return row;
+}
+
+Result<std::vector<GarmentRow>> GarmentService::update(const std::string& scanId, const std::string& id, const GarmentRequest& request) {
+  std::lock_guard lock(mutex_);
+  auto d = dressing(scanId);
+  if (!d) return fail(d.error());
+  auto row = store_.findGarment(scanId, id);
+  if (!row) return fail(row.error());
+  if (!*row) return fail(ErrorCode::NotFound, "scan " + scanId + " has no garment " + id);
+  GarmentRow changed = **row;
+  if (!request.pattern.empty() && request.pattern != changed.pattern)
+    return fail(ErrorCode::InvalidInput, "pattern: garment " + id + " is a " + changed.pattern + "; a new pattern is a new garment");
+  if (!request.over.empty() && request.over != changed.over)
+    return fail(ErrorCode::InvalidInput, "over: a garment's layer is set when it is made");
+  auto spec = garment::findGarment(changed.pattern);
+  if (!spec) return fail(spec.error());
+  auto parameters = parametersOf(**d, **spec, parametersFromRow(changed), request);
+  if (!parameters) return fail(parameters.error());
+  if (Status s = fitAndStore(**d, changed, *parameters, false); !s) return fail(s.error());
+
+  // Up the layers: every garment worn over a refitted one is fitted again over it.
+  std::vector<GarmentRow> refitted{changed};
+  auto all = store_.listGarments(scanId);
+  if (!all) return fail(all.error());
+  for (std::deque<std::string> beneath{id}; !beneath.empty(); beneath.pop_front())
+    for (GarmentRow& above : *all)
+      if (above.over == beneath.front()) {
+        if (Status s = fitAndStore(**d, above, parametersFromRow(above), false); !s)
+          return fail(s.error().context("garment " + above.id + ", worn over " + beneath.front()));
+        refitted.push_back(above);
+        beneath.push_back(above.id);
+      }
+  return refitted;
+}
+
+Result<GarmentRow> GarmentService::find(const std::string& scanId, const std::string& id) {
+  auto scan = store_.findScan(scanId);
+  if (!scan) return fail(scan.error());
+  if (!*scan) return fail(ErrorCode::NotFound, "no scan " + scanId);
+  auto row = store_.findGarment(scanId, id);
+  if (!row) return fail(row.error());
+  if (!*row) return fail(ErrorCode::NotFound, "scan " + scanId + " has no garment " + id);
+  return **row;
+}
+
+Result<std::vector<GarmentRow>> GarmentService::list(const std::string& scanId) {
+  auto scan = store_.findScan(scanId);
+  if (!scan) return fail(scan.error());
+  if (!*scan) return fail(ErrorCode::NotFound, "no scan " + scanId);
+  return store_.listGarments(scanId);
+}
+
+Status GarmentService::remove(const std::string& scanId, const std::string& id) {
+  std::lock_guard lock(mutex_);
+  auto row = find(scanId, id);
+  if (!row) return fail(row.error());
+  auto all = store_.listGarments(scanId);
+  if (!all) return fail(all.error());
+  for (const GarmentRow& above : *all)
+    if (above.over == id)
+      return fail(ErrorCode::InvalidState, "garment " + above.id + " (" + above.pattern + ") is worn over garment " + id +
+                                               ": remove it first");
+  // The row first: a crash after it leaves a folder of no garment, which the next start removes.
+  if (Status s = store_.deleteGarment(scanId, id); !s) return s;
+  std::error_code ec;
+  fs::remove_all(store_.garmentFolder(*row), ec);
+  if (auto kept = dressings_.find(scanId); kept != dressings_.end()) kept->second->garments.erase(id);
+  events_.publish("garment", {{"scan", scanId}, {"id", id}, {"pattern", row->pattern}, {"change", "deleted"}});
+  return {};
+}
+
+Result<std::string> GarmentService::garmentGlb(const std::string& scanId, const std::string& id) {
+  std::lock_guard lock(mutex_);
+  auto row = find(scanId, id);
+  if (!row) return fail(row.error());
+  return readFile(store_.garmentFolder(*row) / "garment.glb");
+}
+
+Result<Scene> GarmentService::scene(Dressing& dressing, const std::vector<GarmentRow>& rows) {
+  Scene scene{{bodySceneMesh(dressing.body.surface)}};
+  for (const GarmentRow& row : rows) {
+    auto garment = fitted(dressing, row);
+    if (!garment) return fail(garment.error());
+    scene.meshes.push_back(garmentSceneMesh(**garment));
+  }
+  return scene;
+}
+
+Result<std::string> GarmentService::sceneGlb(const std::string& scanId) {
+  std::lock_guard lock(mutex_);
+  auto d = dressing(scanId);
+  if (!d) return fail(d.error());
+  auto rows = store_.listGarments(scanId);
+  if (!rows) return fail(rows.error());
+  auto s = scene(**d, *rows);
+  if (!s) return fail(s.error());
+  return sceneToGlb(*s);
+}
+
+Result<SceneObj> GarmentService::sceneObj(const std::string& scanId, const std::string& mtlFileName) {
+  std::lock_guard lock(mutex_);
+  auto d = dressing(scanId);
+  if (!d) return fail(d.error());
+  auto rows = store_.listGarments(scanId);
+  if (!rows) return fail(rows.error());
+  auto s = scene(**d, *rows);
+  if (!s) return fail(s.error());
+  return sceneToObj(*s, mtlFileName);
+}
+
+void GarmentService::forget(const std::string& scanId) {
+  std::lock_guard lock(mutex_);
+  dressings_.erase(scanId);
+  std::erase(recent_, scanId);
+}
+
+void GarmentService::forgetAll() {
+  std::lock_guard lock(mutex_);
+  dressings_.clear();
+  recent_.clear();
+}
+
+}  // namespace scanstation::server
