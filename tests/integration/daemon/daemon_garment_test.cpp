@@ -1,0 +1,267 @@
+// Pattern garments over HTTP, as the kiosk makes them: the library, a garment on a ready scan's
+// body and another worn over it, a drag (PATCH) that refits both, each garment's glb, the scene
+// as glb and obj + mtl, deletion; the requests it refuses; and a SIGKILL while garments are
+// being written, after which nothing half-written is left or served.
+
+#include <tiny_gltf.h>
+
+#include <thread>
+
+#include "daemon_fixture.hpp"
+
+namespace scanstation::test {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json parse(const httplib::Result& response) { return response ? json::parse(response->body, nullptr, false) : json(); }
+
+tinygltf::Model readGlb(const std::string& bytes) {
+  tinygltf::TinyGLTF reader;
+  tinygltf::Model model;
+  std::string error, warning;
+  EXPECT_TRUE(reader.LoadBinaryFromMemory(&model, &error, &warning, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                          unsigned(bytes.size())))
+      << error;
+  return model;
+}
+
+// A daemon with one ready customer scan.
+class DaemonGarments : public DaemonTest {
+ protected:
+  void SetUp() override {
+    daemon_ = start(settings());
+    ASSERT_TRUE(daemon_->running()) << daemon_->log();
+    events_ = std::make_unique<EventStream>(daemon_->port());
+    ASSERT_TRUE(events_->open());
+    scan_ = postScan(*daemon_);
+    const auto end = events_->waitForScanEnd(scan_.id);
+    ASSERT_TRUE(end.has_value());
+    ASSERT_EQ(end->data["state"], "ready") << daemon_->log();
+  }
+  std::string garments() const { return "/api/v1/scans/" + scan_.id + "/garments"; }
+  httplib::Headers customer() const { return authorization(scan_.token); }
+  // POST of a garment; checks the answer against the API document.
+  httplib::Result post(const std::string& body) const {
+    auto r = daemon_->client().Post(garments(), customer(), body, "application/json");
+    EXPECT_TRUE(r && conformsToApi("POST", "/api/v1/scans/{id}/garments", r->status, r->body)) << (r ? r->body : "no response");
+    return r;
+  }
+
+  std::unique_ptr<DaemonProcess> daemon_;
+  std::unique_ptr<EventStream> events_;
+  StartedScanResponse scan_;
+};
+
+TEST_F(DaemonGarments, PatternGarmentsFromTheLibraryToTheSceneAndAway) {
+  httplib::Client client = daemon_->client();
+  auto generic = client.Get("/api/v1/garments");
+  ASSERT_TRUE(generic);
+  EXPECT_TRUE(conformsToApi("GET", "/api/v1/garments", generic->status, generic->body));
+  EXPECT_EQ(parse(generic)["body"], "generic");
+  auto onBody = client.Get("/api/v1/garments?scan=" + scan_.id, customer());
+  ASSERT_TRUE(onBody);
+  ASSERT_EQ(onBody->status, 200) << onBody->body;
+  EXPECT_TRUE(conformsToApi("GET", "/api/v1/garments", 200, onBody->body));
+  std::vector<std::string> names;
+  const json library = parse(onBody);
+  for (const json& g : library["garments"]) names.push_back(g["name"]);
+  EXPECT_EQ(names, (std::vector<std::string>{"t_shirt", "long_sleeved_top", "tight_trousers", "loose_trousers", "shorts"}));
+
+  auto trousers = post(R"({"pattern": "tight_trousers", "params": {"ease": 10}})");
+  ASSERT_TRUE(trousers);
+  ASSERT_EQ(trousers->status, 201) << trousers->body;
+  const std::string trousersId = parse(trousers)["id"];
+  EXPECT_EQ(trousers->get_header_value("Location"), garments() + "/" + trousersId);
+  EXPECT_DOUBLE_EQ(parse(trousers)["params"]["ease"].get<double>(), 10.0);
+  EXPECT_TRUE(parse(trousers)["params"].contains("waist")) << "every parameter's value, defaults too";
+  auto shirt = post(R"({"pattern": "t_shirt", "strokes": {"hem": [[-150, 1000], [150, 1002]]}, "over": ")" + trousersId + "\"}");
+  ASSERT_TRUE(shirt);
+  ASSERT_EQ(shirt->status, 201) << shirt->body;
+  const std::string shirtId = parse(shirt)["id"];
+  EXPECT_NEAR(parse(shirt)["params"]["hem"].get<double>(), 1001.0, 0.01) << "the stroke's height";
+  EXPECT_EQ(parse(shirt)["over"], trousersId);
+  EXPECT_TRUE(events_->waitFor([&](const ReceivedEvent& e) {
+    return e.type == "garment" && e.data["id"] == shirtId && e.data["change"] == "created";
+  }));
+
+  auto one = client.Get(garments() + "/" + shirtId, customer());
+  ASSERT_TRUE(one);
+  EXPECT_TRUE(conformsToApi("GET", "/api/v1/scans/{id}/garments/{gid}", one->status, one->body));
+  EXPECT_EQ(parse(one)["pattern"], "t_shirt");
+  auto list = client.Get(garments(), customer());
+  ASSERT_TRUE(list);
+  EXPECT_TRUE(conformsToApi("GET", "/api/v1/scans/{id}/garments", list->status, list->body));
+  ASSERT_EQ(parse(list)["garments"].size(), 2u);
+  EXPECT_EQ(parse(list)["garments"][0]["id"], trousersId);
+
+  auto glb = client.Get(garments() + "/" + shirtId + ".glb", customer());
+  ASSERT_TRUE(glb);
+  ASSERT_EQ(glb->status, 200);
+  EXPECT_EQ(glb->get_header_value("Content-Type"), "model/gltf-binary");
+  EXPECT_EQ(readGlb(glb->body).nodes.at(0).name, "t_shirt");
+
+  // A drag on the trousers: they are fitted again, and the shirt over them too.
+  auto patched = client.Patch(garments() + "/" + trousersId, customer(), R"({"params": {"ease": 14}})", "application/json");
+  ASSERT_TRUE(patched);
+  ASSERT_EQ(patched->status, 200) << patched->body;
+  EXPECT_TRUE(conformsToApi("PATCH", "/api/v1/scans/{id}/garments/{gid}", 200, patched->body));
+  EXPECT_EQ(parse(patched)["garment"]["revision"], 2);
+  EXPECT_DOUBLE_EQ(parse(patched)["garment"]["params"]["ease"].get<double>(), 14.0);
+  EXPECT_EQ(parse(patched)["refitted"], json::array({shirtId}));
+  EXPECT_EQ(parse(client.Get(garments() + "/" + shirtId, customer()))["revision"], 2);
+
+  auto scene = client.Get("/api/v1/scans/" + scan_.id + "/scene.glb", customer());
+  ASSERT_TRUE(scene);
+  ASSERT_EQ(scene->status, 200);
+  const tinygltf::Model model = readGlb(scene->body);
+  std::vector<std::string> nodes;
+  for (const auto& node : model.nodes) nodes.push_back(node.name);
+  EXPECT_EQ(nodes, (std::vector<std::string>{"body", "tight_trousers", "t_shirt"}));
+  auto obj = client.Get("/api/v1/scans/" + scan_.id + "/scene.obj", customer());
+  ASSERT_TRUE(obj);
+  ASSERT_EQ(obj->status, 200);
+  EXPECT_NE(obj->get_header_value("Content-Disposition").find("scene.obj"), std::string::npos);
+  for (const char* line : {"mtllib scene.mtl\n", "o body\n", "o tight_trousers\n", "o t_shirt\n", "usemtl t_shirt\n"})
+    EXPECT_NE(obj->body.find(line), std::string::npos) << line;
+  auto mtl = client.Get("/api/v1/scans/" + scan_.id + "/scene.mtl", customer());
+  ASSERT_TRUE(mtl);
+  EXPECT_NE(mtl->body.find("newmtl tight_trousers\n"), std::string::npos) << mtl->body;
+
+  // The trousers cannot go while the shirt is worn over them; the shirt can.
+  auto refused = client.Delete(garments() + "/" + trousersId, customer());
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 409);
+  EXPECT_TRUE(conformsToApi("DELETE", "/api/v1/scans/{id}/garments/{gid}", 409, refused->body));
+  auto removed = client.Delete(garments() + "/" + shirtId, customer());
+  ASSERT_TRUE(removed);
+  EXPECT_EQ(removed->status, 200);
+  EXPECT_TRUE(conformsToApi("DELETE", "/api/v1/scans/{id}/garments/{gid}", 200, removed->body));
+  EXPECT_EQ(client.Get(garments() + "/" + shirtId, customer())->status, 404);
+  EXPECT_TRUE(events_->waitFor([&](const ReceivedEvent& e) {
+    return e.type == "garment" && e.data["id"] == shirtId && e.data["change"] == "deleted";
+  }));
+  EXPECT_EQ(readGlb(client.Get("/api/v1/scans/" + scan_.id + "/scene.glb", customer())->body).nodes.size(), 2u);
+
+  // Deleting the scan takes its garments' files and rows with it.
+  ASSERT_EQ(client.Delete("/api/v1/scans/" + scan_.id, customer())->status, 200);
+  EXPECT_FALSE(fs::exists(dataFolder() / "scans" / scan_.id));
+  EXPECT_EQ(rowsOfScan(scan_.id), 0u);
+  EXPECT_TRUE(halfWritten().empty());
+  EXPECT_EQ(daemon_->stop(SIGTERM), 0) << daemon_->log();
+}
+
+TEST_F(DaemonGarments, RefusesBadGarmentRequestsSayingWhatIsWrong) {
+  struct Case {
+    std::string body;
+    int status;
+    std::string names;  // in the message
+  };
+  for (const Case& c : std::vector<Case>{{R"({"pattern": "cape"})", 422, "unknown garment 'cape'"},
+                                         {R"({"pattern": "t_shirt", "params": {"ease": 500}})", 422, "ease"},
+                                         {R"({"pattern": "t_shirt", "params": {"pockets": 2}})", 422, "pockets"},
+                                         {R"({"pattern": "t_shirt", "strokes": {"hem": [[500, 1000], [600, 1001]]}})", 422, "misses"},
+                                         {R"({"pattern": "t_shirt", "over": "0123456789abcdef"})", 422, "0123456789abcdef"},
+                                         {R"({"pattern": "t_shirt", "params": {"ease": "wide"}})", 400, "params.ease"},
+                                         {R"({"pattern": "t_shirt", "strokes": {"hem": [1000]}})", 400, "strokes.hem"},
+                                         {R"({"params": {}})", 400, "pattern"},
+                                         {R"({"pattern": "t_shirt", "colour": "red"})", 400, "colour"},
+                                         {"{not json", 400, "JSON object"}}) {
+    auto r = post(c.body);
+    ASSERT_TRUE(r) << c.body;
+    EXPECT_EQ(r->status, c.status) << c.body << " -> " << r->body;
+    EXPECT_NE(parse(r)["error"]["message"].get<std::string>().find(c.names), std::string::npos) << r->body;
+  }
+  httplib::Client client = daemon_->client();
+  auto unknown = client.Get(garments() + "/0123456789abcdef", customer());
+  ASSERT_TRUE(unknown);
+  EXPECT_EQ(unknown->status, 404);
+  EXPECT_TRUE(conformsToApi("GET", "/api/v1/scans/{id}/garments/{gid}", 404, unknown->body));
+  auto noScan = client.Post("/api/v1/scans/ffffffffffffffffffffffffffffffff/garments", authorization(kOperatorToken),
+                            R"({"pattern": "t_shirt"})", "application/json");
+  ASSERT_TRUE(noScan);
+  EXPECT_EQ(noScan->status, 404);
+  auto stranger = client.Get(garments(), authorization("not-a-token"));
+  ASSERT_TRUE(stranger);
+  EXPECT_EQ(stranger->status, 401);
+  auto wrongMethod = client.Put(garments(), customer(), "{}", "application/json");
+  ASSERT_TRUE(wrongMethod);
+  EXPECT_EQ(wrongMethod->status, 405);
+  EXPECT_EQ(wrongMethod->get_header_value("Allow"), "GET, POST");
+  auto changePattern = client.Patch(garments() + "/0123456789abcdef", customer(), R"({"params": {"ease": 1}})", "application/json");
+  ASSERT_TRUE(changePattern);
+  EXPECT_EQ(changePattern->status, 404);
+  EXPECT_EQ(daemon_->stop(SIGTERM), 0) << daemon_->log();
+}
+
+TEST_F(DaemonTest, GarmentsNeedAReadyScan) {
+  auto daemon = start(settings("?timeout=back-mid:0"));
+  ASSERT_TRUE(daemon->running()) << daemon->log();
+  EventStream events(daemon->port());
+  ASSERT_TRUE(events.open());
+  const StartedScanResponse scan = postScan(*daemon);
+  ASSERT_EQ(events.waitForScanEnd(scan.id)->data["state"], "failed");
+  auto r = daemon->client().Post("/api/v1/scans/" + scan.id + "/garments", authorization(scan.token), R"({"pattern": "t_shirt"})",
+                                 "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 409);
+  EXPECT_TRUE(conformsToApi("POST", "/api/v1/scans/{id}/garments", 409, r->body));
+  auto scene = daemon->client().Get("/api/v1/scans/" + scan.id + "/scene.glb", authorization(scan.token));
+  ASSERT_TRUE(scene);
+  EXPECT_EQ(scene->status, 409);
+  EXPECT_EQ(daemon->stop(SIGTERM), 0) << daemon->log();
+}
+
+// The garments' folders of a scan, each "<gid>.<revision>".
+std::set<std::string> garmentFolders(const fs::path& scanFolder) {
+  std::set<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(scanFolder / "garments", ec)) names.insert(entry.path().filename().string());
+  return names;
+}
+
+TEST_F(DaemonGarments, AKillWhileGarmentsAreWrittenLeavesEachWholeAtOneRevision) {
+  auto made = post(R"({"pattern": "t_shirt"})");
+  ASSERT_TRUE(made);
+  ASSERT_EQ(made->status, 201);
+  const std::string id = parse(made)["id"];
+  // Drags, one after another, and the daemon killed as soon as the first is done: the next is
+  // being fitted or written then.
+  std::thread drags([&] {
+    httplib::Client client = daemon_->client();
+    for (int ease = 21; ease < 40; ++ease)
+      if (!client.Patch(garments() + "/" + id, customer(), "{\"params\": {\"ease\": " + std::to_string(ease) + "}}", "application/json"))
+        break;
+  });
+  ASSERT_TRUE(events_->waitFor([&](const ReceivedEvent& e) { return e.type == "garment" && e.data["change"] == "updated"; }));
+  EXPECT_EQ(daemon_->stop(SIGKILL), 128 + SIGKILL);
+  drags.join();
+  events_.reset();
+  // What else a kill can leave: a revision being staged, a revision written but not recorded.
+  const fs::path scanFolder = dataFolder() / "scans" / scan_.id;
+  fs::create_directories(scanFolder / "garments" / ("." + id + ".99.partial-1-2"));
+  fs::create_directories(scanFolder / "garments" / (id + ".98"));
+
+  auto daemon = start(settings());
+  ASSERT_TRUE(daemon->running()) << daemon->log();
+  auto garment = daemon->client().Get(garments() + "/" + id, customer());
+  ASSERT_TRUE(garment);
+  ASSERT_EQ(garment->status, 200) << garment->body;
+  const int revision = parse(garment)["revision"];
+  EXPECT_GE(revision, 2);
+  EXPECT_EQ(garmentFolders(scanFolder), (std::set<std::string>{id + "." + std::to_string(revision)}))
+      << "only the recorded revision is kept";
+  EXPECT_TRUE(halfWritten().empty());
+  auto glb = daemon->client().Get(garments() + "/" + id + ".glb", customer());
+  ASSERT_TRUE(glb);
+  EXPECT_EQ(glb->status, 200);
+  EXPECT_EQ(readGlb(glb->body).nodes.at(0).name, "t_shirt");
+  auto scene = daemon->client().Get("/api/v1/scans/" + scan_.id + "/scene.glb", customer());
+  ASSERT_TRUE(scene);
+  EXPECT_EQ(readGlb(scene->body).nodes.size(), 2u);
+  EXPECT_EQ(daemon->stop(SIGTERM), 0) << daemon->log();
+}
+
+}  // namespace
+}  // namespace scanstation::test
