@@ -267,10 +267,14 @@ Result<std::string> GarmentService::garmentGlb(const std::string& scanId, const 
   return readFile(store_.garmentFolder(*row) / "garment.glb");
 }
 
-Result<Scene> GarmentService::scene(Dressing& dressing, const std::vector<GarmentRow>& rows) {
-  Scene scene{{bodySceneMesh(dressing.body.surface)}};
-  for (const GarmentRow& row : rows) {
-    auto garment = fitted(dressing, row);
+Result<Scene> GarmentService::sceneOf(const std::string& scanId) {
+  auto d = dressing(scanId);
+  if (!d) return fail(d.error());
+  auto rows = store_.listGarments(scanId);
+  if (!rows) return fail(rows.error());
+  Scene scene{{bodySceneMesh((*d)->body.surface)}};
+  for (const GarmentRow& row : *rows) {
+    auto garment = fitted(**d, row);
     if (!garment) return fail(garment.error());
     scene.meshes.push_back(garmentSceneMesh(**garment));
   }
@@ -279,24 +283,16 @@ Result<Scene> GarmentService::scene(Dressing& dressing, const std::vector<Garmen
 
 Result<std::string> GarmentService::sceneGlb(const std::string& scanId) {
   std::lock_guard lock(mutex_);
-  auto d = dressing(scanId);
-  if (!d) return fail(d.error());
-  auto rows = store_.listGarments(scanId);
-  if (!rows) return fail(rows.error());
-  auto s = scene(**d, *rows);
-  if (!s) return fail(s.error());
-  return sceneToGlb(*s);
+  auto scene = sceneOf(scanId);
+  if (!scene) return fail(scene.error());
+  return sceneToGlb(*scene);
 }
 
 Result<SceneObj> GarmentService::sceneObj(const std::string& scanId, const std::string& mtlFileName) {
   std::lock_guard lock(mutex_);
-  auto d = dressing(scanId);
-  if (!d) return fail(d.error());
-  auto rows = store_.listGarments(scanId);
-  if (!rows) return fail(rows.error());
-  auto s = scene(**d, *rows);
-  if (!s) return fail(s.error());
-  return sceneToObj(*s, mtlFileName);
+  auto scene = sceneOf(scanId);
+  if (!scene) return fail(scene.error());
+  return sceneToObj(*scene, mtlFileName);
 }
 
 void GarmentService::forget(const std::string& scanId) {

@@ -23,6 +23,18 @@ std::uint32_t wordAt(const std::string& bytes, std::size_t offset) {
   return word;
 }
 
+// The glb read back by an independent reader, which must neither fail nor warn.
+tinygltf::Model readGlb(const std::string& glb) {
+  tinygltf::TinyGLTF reader;
+  tinygltf::Model model;
+  std::string error, warning;
+  EXPECT_TRUE(reader.LoadBinaryFromMemory(&model, &error, &warning, reinterpret_cast<const unsigned char*>(glb.data()),
+                                          unsigned(glb.size())))
+      << error;
+  EXPECT_TRUE(warning.empty()) << warning;
+  return model;
+}
+
 // An icosphere of radius 1000 mm, its upper half in one material and its lower in another.
 struct TwoToneSphere {
   TriangleMesh mesh = [] {
@@ -57,14 +69,7 @@ TEST(SceneGlb, ChunksAreAlignedAndTheLengthsAddUp) {
 
 TEST(SceneGlb, ReadsBackInMetresWithOnePrimitivePerUsedMaterial) {
   TwoToneSphere sphere;
-  const std::string glb = sceneToGlb(sphere.scene()).value();
-  tinygltf::TinyGLTF reader;
-  tinygltf::Model model;
-  std::string error, warning;
-  ASSERT_TRUE(reader.LoadBinaryFromMemory(&model, &error, &warning, reinterpret_cast<const unsigned char*>(glb.data()),
-                                          unsigned(glb.size())))
-      << error;
-  EXPECT_TRUE(warning.empty()) << warning;
+  const tinygltf::Model model = readGlb(sceneToGlb(sphere.scene()).value());
   ASSERT_EQ(model.meshes.size(), 1u);
   ASSERT_EQ(model.materials.size(), 2u) << "the unused material is left out";
   const auto& primitives = model.meshes[0].primitives;
@@ -122,16 +127,6 @@ struct DressedSphere {
              {"t_shirt", &shell, {{"t_shirt", {0.1f, 0.1f, 0.9f, 1}}}, {}}}};
   }
 };
-
-tinygltf::Model readGlb(const std::string& glb) {
-  tinygltf::TinyGLTF reader;
-  tinygltf::Model model;
-  std::string error, warning;
-  EXPECT_TRUE(reader.LoadBinaryFromMemory(&model, &error, &warning, reinterpret_cast<const unsigned char*>(glb.data()),
-                                          unsigned(glb.size())))
-      << error;
-  return model;
-}
 
 TEST(SceneGlb, EachMeshIsItsOwnNamedNodeWithItsOwnMaterials) {
   DressedSphere dressed;

@@ -64,7 +64,8 @@ class GarmentService {
 
  private:
   Result<Dressing*> dressing(const std::string& scanId);
-  Result<Scene> scene(Dressing& dressing, const std::vector<GarmentRow>& rows);
+  // The body and the scan's garments; refers to the kept dressing, so the lock must stay held while it is used.
+  Result<Scene> sceneOf(const std::string& scanId);
   Result<const garment::Garment*> fitted(Dressing& dressing, const GarmentRow& row);
   Result<garment::Parameters> parametersOf(const Dressing& dressing, const garment::GarmentSpec& spec,
                                            garment::Parameters base, const GarmentRequest& request) const;
