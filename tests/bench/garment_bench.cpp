@@ -1,7 +1,8 @@
 // Each library garment on a default body (the semantic body of the shipped average male, about
-// 41k faces): the coarse pattern, its refinement (HC smoothing and two Loop levels), and the
-// penetration pass on the refined garment. Targets (issue 5, 2-core reference machine): coarse
-// under 20 ms, refined under 100 ms, penetration under 20 ms.
+// 41k faces): the coarse pattern, its refinement (HC smoothing and two Loop levels), the
+// penetration pass on the refined garment, and the dressed scene (body + garment) as glb.
+// Targets (issue 5, 2-core reference machine): coarse under 20 ms, refined under 100 ms,
+// penetration under 20 ms, glb export under 50 ms.
 
 #include <benchmark/benchmark.h>
 
@@ -12,6 +13,7 @@
 #include "scanstation/io/mesh_obj.hpp"
 #include "scanstation/mesh/loop_subdivision.hpp"
 #include "scanstation/mesh/mesh_smoothing.hpp"
+#include "scanstation/server/body_glb.hpp"
 
 namespace scanstation::garment {
 namespace {
@@ -76,6 +78,16 @@ void penetrationPass(benchmark::State& state) {
   state.counters["triangles"] = double(fitted.mesh.triangles.size());
 }
 
+void sceneGlb(benchmark::State& state) {
+  const GarmentSpec& g = garmentOf(state);
+  const Garment fitted = fitGarment(*Fixture::get().form, g, defaults(g, int(state.range(1)))).value().garment;
+  const Scene scene{{server::bodySceneMesh(Fixture::get().body.surface), server::garmentSceneMesh(fitted)}};
+  std::size_t bytes = 0;
+  for (auto _ : state) bytes = sceneToGlb(scene).value().size();
+  state.SetLabel(g.name);
+  state.counters["glb_mb"] = double(bytes) / 1e6;
+}
+
 void eachGarment(benchmark::internal::Benchmark* b) {
   for (std::size_t g = 0; g < garmentLibrary().size(); ++g) b->Arg(std::int64_t(g));
 }
@@ -87,6 +99,7 @@ void eachGarmentAtDensities(benchmark::internal::Benchmark* b) {
 BENCHMARK(coarsePattern)->Apply(eachGarment)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(refinedTwoLevels)->Apply(eachGarment)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(penetrationPass)->Apply(eachGarmentAtDensities)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(sceneGlb)->Apply(eachGarmentAtDensities)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace scanstation::garment

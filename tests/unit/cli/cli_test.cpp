@@ -247,7 +247,7 @@ TEST_F(Cli, DressFitsTrousersAndATShirtOverThemAndRefusesBadRequests) {
   const fs::path trousers = root_ / "trousers";
   const CommandResult t = run("dress " + body.string() + " --garment tight_trousers --param ease=10 --out " + trousers.string());
   ASSERT_EQ(t.exitCode, 0) << t.output;
-  for (const char* file : {"garment.ply", "garment.json"}) EXPECT_TRUE(fs::exists(trousers / file)) << file;
+  for (const char* file : {"garment.ply", "garment.json", "scene.glb", "scene.obj", "scene.mtl"}) EXPECT_TRUE(fs::exists(trousers / file)) << file;
   const fs::path shirt = root_ / "shirt";
   const CommandResult s =
       run("dress " + body.string() + " --garment t_shirt --stroke hem=-150,1000:150,1002 --layer-over " + trousers.string() + " --out " + shirt.string());
