@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <mutex>
 #include <numeric>
 #include <optional>
@@ -173,7 +172,6 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
     const float needed = sigma - (garment.vertices[v] - side.point).dot(side.normal);
     garment.vertices[v] += std::min(needed / (across * across), maxEdgeStepSigmas * sigma) * level;
   };
-  std::atomic<std::size_t> moved{0};
   std::vector<float> depth(garment.vertices.size(), 0);
   const GarmentVolume underVolume(*under.mesh);
   // In a crease (an armpit) a vertex moved out from one side may come near the other: those moved
@@ -195,8 +193,7 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
     });
     std::erase_if(active, [&](std::uint32_t v) { return !movedNow[v]; });
   }
-  for (std::uint8_t m : everMoved) moved += m;
-  report.garmentVerticesMoved = moved;
+  report.garmentVerticesMoved = std::size_t(std::ranges::count(everMoved, std::uint8_t(1)));
   report.deepestMm = depth.empty() ? 0 : *std::ranges::max_element(depth);
 
   // The layer's vertices outside the garment (poking through it) push its nearest triangle out.
