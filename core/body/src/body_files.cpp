@@ -57,6 +57,14 @@ Result<Eigen::Vector3f> vector3(const JsonFields& fields, const std::string& key
   return Eigen::Vector3f(float((*v)[0]), float((*v)[1]), float((*v)[2]));
 }
 
+Result<BodyPart> partNamed(const JsonFields& fields, const std::string& key) {
+  auto name = fields.string(key);
+  if (!name) return fail(name.error());
+  for (std::size_t p = 0; p < bodyPartCount; ++p)
+    if (partName(BodyPart(p)) == *name) return BodyPart(p);
+  return fail(ErrorCode::InvalidInput, fmt::format("{}: '{}' is not a body part", fields.pathOf(key), *name));
+}
+
 Result<nlohmann::json> readDocument(const std::filesystem::path& path, std::string_view format) {
   auto text = readFile(path);
   if (!text) return fail(text.error());
@@ -104,8 +112,9 @@ Status readMeasurementsDocument(const std::filesystem::path& path, Measurements&
     auto plane = tape ? g->object("plane") : fail(tape.error());
     auto point = plane ? vector3(*plane, "point") : fail(plane.error());
     auto normal = point ? vector3(*plane, "normal") : fail(point.error());
-    if (!normal) return fail(in(normal.error()));
-    m.girths.push_back({name, float(*tape), float(value.value("contour_length", *tape)), BodyPart::Torso, *point, normal->normalized(),
+    auto part = normal ? partNamed(*g, "part") : fail(normal.error());
+    if (!part) return fail(in(part.error()));
+    m.girths.push_back({name, float(*tape), float(value.value("contour_length", *tape)), *part, *point, normal->normalized(),
                         float(value.value("bridged_fraction", 0.0))});
   }
   auto landmarks = fields->object("landmarks");

@@ -6,6 +6,8 @@
 #include <filesystem>
 
 #include "scanstation/body/body_files.hpp"
+#include "scanstation/body/semantic_body.hpp"
+#include "scanstation/io/mesh_obj.hpp"
 #include "scanstation/common/files.hpp"
 #include "scanstation/garment/garment_files.hpp"
 #include "test_recording.hpp"
@@ -62,6 +64,38 @@ TEST(GarmentFiles, MissingFolderIsNotFound) {
   auto read = readGarment("/nonexistent/garment");
   ASSERT_FALSE(read);
   EXPECT_EQ(read.error().code, ErrorCode::NotFound);
+}
+
+TEST(BodyFiles, ABodyFolderReadsBackAsWritten) {
+  const TriangleMesh mesh = readObj(SCANSTATION_SOURCE_DIR "/tests/data/bodies/mh_female_average/body.obj").value();
+  const body::SemanticBody written = body::buildSemanticBody(*body::meshSections(mesh).value(), {}).value();
+  test::TempFolder dir;
+  ASSERT_TRUE(body::writeSemanticBody(written, dir.path() / "body"));
+  const body::StoredBody read = body::readSemanticBody(dir.path() / "body").value();
+  EXPECT_EQ(read.surface.mesh.triangles, written.surface.mesh.triangles);
+  EXPECT_EQ(read.surface.faceParts, written.surface.faceParts);
+  EXPECT_NEAR(read.levels.crotch, written.segmentation.crotchY, 0.05f);
+  ASSERT_EQ(read.measurements.girths.size(), written.measurements.girths.size());
+  for (const body::Girth& g : written.measurements.girths) {
+    const body::Girth* back = read.measurements.girth(g.name);
+    ASSERT_NE(back, nullptr) << g.name;
+    EXPECT_EQ(back->part, g.part) << g.name;
+    EXPECT_NEAR(back->value, g.value, 0.05f) << g.name;
+  }
+}
+
+TEST(BodyFiles, AGirthOfNoKnownPartIsRefused) {
+  const TriangleMesh mesh = readObj(SCANSTATION_SOURCE_DIR "/tests/data/bodies/mh_female_average/body.obj").value();
+  const body::SemanticBody written = body::buildSemanticBody(*body::meshSections(mesh).value(), {}).value();
+  test::TempFolder dir;
+  ASSERT_TRUE(body::writeSemanticBody(written, dir.path() / "body"));
+  std::string text = readFile(dir.path() / "body/measurements.json").value();
+  const std::string leg = "\"part\": \"left_leg\"";
+  text.replace(text.find(leg), leg.size(), "\"part\": \"tail_fin\"");
+  ASSERT_TRUE(writeFileAtomically(dir.path() / "body/measurements.json", text));
+  auto read = body::readSemanticBody(dir.path() / "body");
+  ASSERT_FALSE(read);
+  EXPECT_NE(read.error().message.find("'tail_fin' is not a body part"), std::string::npos) << read.error().message;
 }
 
 TEST(BodyFiles, LabelledPlyOutOfRangeIndexOrPartIsRefused) {
