@@ -6,11 +6,9 @@
 
 #include <vector>
 
-#include "scanstation/body/section.hpp"
+#include "scanstation/garment/curve_evolution.hpp"
 
 namespace scanstation::garment {
-
-using Ring = std::vector<body::Point2>;
 
 // The hull of `points` grown by `ease` (its corners rounded), with points about `edgeMm` apart.
 // Empty if the points span no area.

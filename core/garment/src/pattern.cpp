@@ -6,8 +6,7 @@
 #include <optional>
 #include <ranges>
 
-#include "garment_rings.hpp"
-#include "scanstation/body/ring_weave.hpp"
+#include "part_weave.hpp"
 
 namespace scanstation::garment {
 
@@ -18,25 +17,6 @@ namespace {
 constexpr float levelSpacingMm = 20;  // between a coarse pattern's rings
 constexpr float ringEdgeMm = 24;      // along them
 constexpr float clearanceMm = 2;      // kept between a garment's rings, and from the body when rings are moved
-constexpr float minLevelGapMm = 2;
-
-bool isArm(BodyPart p) { return p == BodyPart::LeftArm || p == BodyPart::RightArm; }
-bool isLeg(BodyPart p) { return p == BodyPart::LeftLeg || p == BodyPart::RightLeg; }
-bool isTrunk(BodyPart p) { return p == BodyPart::Torso || p == BodyPart::Chest; }
-
-// Whether a ring of `lower`'s part may merge into one of `upper`'s at the next level, when no ring
-// of its own part goes on there: arms and torso into the shoulders (or, between the two armpits'
-// heights, an arm into the torso), legs into the pelvis.
-bool mergesInto(BodyPart lower, BodyPart upper) {
-  if (upper == BodyPart::Chest) return lower == BodyPart::Torso || isArm(lower);
-  return upper == BodyPart::Torso && (isLeg(lower) || isArm(lower));
-}
-
-struct PartRing {
-  BodyPart part;
-  Ring ring;
-  std::vector<body::Point2> body;  // the section it was grown from
-};
 
 class PatternMaker {
  public:
@@ -55,59 +35,16 @@ class PatternMaker {
       keys.push_back(templateY_);
       if (Status s = takeLegTemplates(); !s) return fail(s.error());
     }
-    body::RingStack stack;
-    std::vector<std::vector<BodyPart>> parts;
-    for (float y : levels(low, high, keys)) {
-      std::vector<PartRing> rings = ringsAt(y);
-      if (rings.empty()) continue;
-      stack.levels.push_back({y, {}});
-      parts.emplace_back();
-      for (PartRing& r : rings) {
-        stack.levels.back().rings.push_back(std::move(r.ring));
-        parts.back().push_back(r.part);
-      }
-    }
-    if (stack.levels.size() < 2) return fail(ErrorCode::InvalidInput, fmt::format("{}: the body has no sections between its edges", spec_.name));
-    stack.links.resize(stack.levels.size() - 1);
-    for (std::size_t k = 0; k + 1 < stack.levels.size(); ++k)
-      for (std::uint32_t a = 0; a < parts[k].size(); ++a) {
-        const bool goesOn = std::ranges::find(parts[k + 1], parts[k][a]) != parts[k + 1].end();
-        for (std::uint32_t c = 0; c < parts[k + 1].size(); ++c)
-          if (goesOn ? parts[k + 1][c] == parts[k][a] : mergesInto(parts[k][a], parts[k + 1][c])) stack.links[k].push_back({a, c});
-      }
-    body::WovenRings woven = body::weaveRings(stack, body::RingEnds::Open);
-    if (woven.mesh.triangles.empty()) return fail(ErrorCode::InvalidInput, fmt::format("{}: no surface could be woven", spec_.name));
-    Garment garment{spec_.name, p_, spec_.colour, std::move(woven.mesh), {}, {}};
-    for (const body::RingPoint& o : woven.origins) garment.hanging.push_back(top_ && stack.levels[o.level].y == b.chest);
-    // A triangle covers the part of its lower ring: where a sleeve joins the shoulders, the
-    // triangles rising from the sleeve are the sleeve's.
-    for (const auto& t : garment.mesh.triangles) {
-      const body::RingPoint lowest = std::ranges::min(t | std::views::transform([&](std::uint32_t v) { return woven.origins[v]; }), {},
-                                                      &body::RingPoint::level);
-      garment.faceParts.push_back(parts[lowest.level][lowest.ring]);
-    }
+    std::vector<PartLevel> parts;
+    for (float y : levelsBetween(low, high, keys, levelSpacingMm)) parts.push_back({y, ringsAt(y)});
+    auto woven = weaveParts(parts, spec_.name);
+    if (!woven) return fail(woven.error());
+    Garment garment{spec_.name, p_, spec_.colour, std::move(woven->mesh), std::move(woven->faceParts), {}};
+    for (std::uint32_t level : woven->vertexLevels) garment.hanging.push_back(top_ && parts[level].y == b.chest);
     return garment;
   }
 
  private:
-  // The keys (edges exactly, and where the body's topology changes), and between them levels at
-  // most levelSpacingMm apart.
-  static std::vector<float> levels(float low, float high, std::vector<float> keys) {
-    std::erase_if(keys, [&](float y) { return y < low || y > high; });
-    std::ranges::sort(keys);
-    std::vector<float> out;
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-      if (!out.empty() && keys[i] - out.back() < minLevelGapMm) continue;
-      if (!out.empty()) {
-        const float from = out.back(), gap = keys[i] - from;
-        const int steps = int(std::ceil(gap / levelSpacingMm));
-        for (int s = 1; s < steps; ++s) out.push_back(from + gap * float(s) / float(steps));
-      }
-      out.push_back(keys[i]);
-    }
-    return out;
-  }
-
   bool covers(BodyPart part, float y) const { return coversPart(spec_, p_, part, y); }
 
   float easeOf(BodyPart part) const { return top_ && isArm(part) ? p_.at("sleeve_ease") : p_.at("ease"); }
