@@ -1,3 +1,3 @@
 scanstation_test(NAME garment_test
-  SOURCES garment_test.cpp garment_files_test.cpp
+  SOURCES garment_test.cpp garment_files_test.cpp sketch_strokes_test.cpp cardinal_spline_test.cpp
   DEPS scanstation::garment scanstation::body scanstation::io scanstation_test_support scanstation_scan_fixtures)
