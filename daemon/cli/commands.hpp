@@ -68,6 +68,18 @@ struct DressArguments {
 };
 int runDress(const DressArguments& args);
 
+struct SketchArguments {
+  std::filesystem::path body;
+  std::optional<std::filesystem::path> strokes;  // a strokes document, or
+  std::optional<std::filesystem::path> edit;     // a sketched garment's folder, with
+  std::vector<std::string> moves;                // CURVE:INDEX=X,Y
+  std::optional<float> tension;
+  int density = 2;
+  std::optional<std::filesystem::path> layerOver;
+  std::filesystem::path out;
+};
+int runSketch(const SketchArguments& args);
+
 // "scanstation <command>: <message>" on stderr; returns the exit code for failures.
 int reportError(std::string_view command, std::string_view message);
 

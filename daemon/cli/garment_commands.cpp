@@ -1,4 +1,5 @@
-// `scanstation garments` (the library) and `scanstation dress` (one garment fitted on a body).
+// `scanstation garments` (the library), `scanstation dress` (one garment fitted on a body) and
+// `scanstation sketch` (a garment from a sketched outline, or an edit of its control points).
 #include <cstdio>
 #include <cstdlib>
 #include <fmt/format.h>
@@ -88,6 +89,45 @@ Status writeScene(const std::filesystem::path& dir, const body::BodySurface& sur
   return writeSceneObj(dir / "scene.obj", scene);
 }
 
+// "3:5=120.5,980": the curve, the control point and where it goes.
+struct Move {
+  std::size_t curve = 0, point = 0;
+  body::Point2 to;
+};
+
+Result<Move> parseMove(const std::string& text) {
+  unsigned curve = 0, point = 0;
+  float x = 0, y = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%u:%u=%f,%f%c", &curve, &point, &x, &y, &tail) != 4)
+    return fail(ErrorCode::InvalidInput, "--move " + text + ": expected CURVE:INDEX=X,Y");
+  return Move{curve, point, {x, y}};
+}
+
+// The outline to build: recognised from a strokes document, or an edited garment's with its moves.
+Result<garment::SketchOutline> outlineOf(const SketchArguments& args, const garment::DressForm& form) {
+  if (args.strokes) {
+    auto text = readFile(*args.strokes);
+    if (!text) return fail(text.error());
+    auto sketch = garment::parseSketch(*text);
+    if (!sketch) return fail(sketch.error().context(args.strokes->string()));
+    auto outline = garment::recogniseSketch(*sketch, form);
+    if (!outline) return fail(outline.error().context(args.strokes->string()));
+    return outline;
+  }
+  if (!args.edit) return fail(ErrorCode::InvalidInput, "give --strokes FILE, or --edit DIR with --move");
+  auto edited = garment::readGarment(*args.edit);
+  if (!edited) return fail(edited.error());
+  if (!edited->sketch) return fail(ErrorCode::InvalidInput, args.edit->string() + ": not a sketched garment (it has no outline to edit)");
+  garment::SketchOutline outline = std::move(*edited->sketch);
+  for (const std::string& m : args.moves) {
+    auto move = parseMove(m);
+    if (!move) return fail(move.error());
+    if (Status s = garment::moveControlPoint(outline, move->curve, move->point, move->to); !s) return fail(s.error().context("--move " + m));
+  }
+  return outline;
+}
+
 }  // namespace
 
 int runGarments(const GarmentsArguments& args) {
@@ -139,6 +179,37 @@ int runDress(const DressArguments& args) {
   std::printf("wrote %s: %s, %zu triangles; pattern %.1f ms, refined %.1f ms, kept outside the body%s in %.1f ms\n", args.out.c_str(),
               fitted->garment.name.c_str(), fitted->garment.mesh.triangles.size(), t.patternMs, t.refineMs, under ? " and the garment beneath" : "",
               t.penetrationMs);
+  return 0;
+}
+
+int runSketch(const SketchArguments& args) {
+  auto body = loadBody(args.body);
+  if (!body) return reportError("sketch", body.error().message);
+  auto form = garment::DressForm::create(body->stored.surface, body->levels);
+  if (!form) return reportError("sketch", form.error().message);
+  auto outline = outlineOf(args, *form);
+  if (!outline) return reportError("sketch", outline.error().message);
+  if (args.tension) outline->tension = *args.tension;
+  std::optional<garment::Garment> under;
+  if (args.layerOver) {
+    auto loaded = garment::readGarment(*args.layerOver);
+    if (!loaded) return reportError("sketch", loaded.error().message);
+    under = std::move(*loaded);
+  }
+  auto fitted = garment::fitSketch(*form, *outline, args.density, under ? &*under : nullptr);
+  if (!fitted) return reportError("sketch", fitted.error().message);
+
+  auto out = StagingDirectory::create(args.out);
+  if (!out) return reportError("sketch", out.error().message);
+  const garment::GarmentRecord record{args.body.string(), args.layerOver ? std::optional(args.layerOver->string()) : std::nullopt};
+  if (Status s = garment::writeGarmentFiles(fitted->garment, record, out->path()); !s) return reportError("sketch", s.error().message);
+  if (Status s = writeScene(out->path(), body->stored.surface, under ? &*under : nullptr, fitted->garment); !s)
+    return reportError("sketch", s.error().message);
+  if (Status s = out->commit(); !s) return reportError("sketch", s.error().message);
+  for (const std::string& note : outline->notes) std::fprintf(stderr, "scanstation sketch: note: %s\n", note.c_str());
+  const garment::FitTimes& t = fitted->times;
+  std::printf("wrote %s: %s from %zu curves, %zu triangles; coarse %.1f ms, refined %.1f ms, kept outside the body in %.1f ms\n", args.out.c_str(),
+              fitted->garment.name.c_str(), outline->curves.size(), fitted->garment.mesh.triangles.size(), t.patternMs, t.refineMs, t.penetrationMs);
   return 0;
 }
 

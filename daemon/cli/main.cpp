@@ -60,6 +60,18 @@ int main(int argc, char** argv) {
   dressCommand->add_option("--layer-over", dress.layerOver, "a garment folder from `dress`: the new garment is worn over it");
   dressCommand->add_option("--out", dress.out, "new output folder (must not exist)")->required();
 
+  SketchArguments sketch;
+  auto* sketchCommand = app.add_subcommand("sketch", "a garment from its sketched front-view outline, or an edit of one (garment.ply, garment.json, scene)");
+  sketchCommand->add_option("body", sketch.body, "body folder from `body`")->required();
+  auto* strokesOption = sketchCommand->add_option("--strokes", sketch.strokes, "strokes document (JSON, format scanstation-strokes)");
+  auto* editOption = sketchCommand->add_option("--edit", sketch.edit, "a sketched garment's folder, to change by --move");
+  strokesOption->excludes(editOption);
+  sketchCommand->add_option("--move", sketch.moves, "a control point moved, CURVE:INDEX=X,Y in front-view mm (repeatable; with --edit)")->needs(editOption);
+  sketchCommand->add_option("--tension", sketch.tension, "how taut the garment spans the body's hollows, 0 to 1 (default 0.8)")->check(CLI::Range(0.0, 1.0));
+  sketchCommand->add_option("--density", sketch.density, "levels of subdivision of the refined garment")->check(CLI::Range(0, 3));
+  sketchCommand->add_option("--layer-over", sketch.layerOver, "a garment folder: the new garment is worn over it");
+  sketchCommand->add_option("--out", sketch.out, "new output folder (must not exist)")->required();
+
   InspectArguments inspect;
   auto* inspectCommand = app.add_subcommand("inspect", "validate a recording (or a rig definition) and summarise it");
   inspectCommand->add_option("path", inspect.path, "recording folder, or rig definition (.toml)")->required();
@@ -77,5 +89,6 @@ int main(int argc, char** argv) {
   if (*bodyCommand) return runBody(body);
   if (*garmentsCommand) return runGarments(garments);
   if (*dressCommand) return runDress(dress);
+  if (*sketchCommand) return runSketch(sketch);
   return runInspect(inspect);
 }

@@ -24,3 +24,8 @@ target_link_libraries(scanstation_daemon_support PUBLIC PkgConfig::HTTPLIB nlohm
 target_compile_definitions(scanstation_daemon_support PRIVATE SCANSTATION_SOURCE_DIR="${SCANSTATION_TEST_ROOT}"
   SCANSTATIOND="$<TARGET_FILE:scanstationd>")
 add_dependencies(scanstation_daemon_support scanstationd)
+
+# Hand-drawn garment sketches round a body: for the sketched garments' tests and benchmark.
+add_library(scanstation_drawn_sketches STATIC drawn_sketches.cpp)
+target_include_directories(scanstation_drawn_sketches PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scanstation_drawn_sketches PUBLIC scanstation::garment PRIVATE scanstation_warnings)

@@ -1,7 +1,9 @@
 #include "scanstation/garment/fit.hpp"
 
 #include <chrono>
+#include <fmt/format.h>
 
+#include "scanstation/garment/sketch_garment.hpp"
 #include "scanstation/mesh/loop_subdivision.hpp"
 #include "scanstation/mesh/mesh_smoothing.hpp"
 
@@ -30,21 +32,16 @@ Status refine(Garment& garment, int smoothingIterations, int levels) {
 
 }  // namespace
 
-Result<FittedGarment> fitGarment(const DressForm& form, const GarmentSpec& spec, const Parameters& parameters, const Garment* under,
-                                 const FitOptions& options) {
+Result<FittedGarment> finishGarment(const DressForm& form, Garment coarse, std::vector<std::uint8_t> covered, int density, const Garment* under,
+                                    const FitOptions& options) {
   FittedGarment out;
-  const auto start = Clock::now();
-  auto pattern = makePattern(form, spec, parameters);
-  if (!pattern) return fail(pattern.error());
-  out.garment = std::move(*pattern);
-  out.times.patternMs = msSince(start);
-
+  out.garment = std::move(coarse);
   auto step = Clock::now();
-  if (Status s = refine(out.garment, options.smoothingIterations, int(parameters.at("density"))); !s) return fail(s.error());
+  if (Status s = refine(out.garment, options.smoothingIterations, density); !s) return fail(s.error());
   out.times.refineMs = msSince(step);
 
   step = Clock::now();
-  const Layer bodyLayer{&form.surface().mesh, &form.distance(), coveredVertices(form, spec, parameters)};
+  const Layer bodyLayer{&form.surface().mesh, &form.distance(), std::move(covered)};
   auto body = resolvePenetration(out.garment.mesh, bodyLayer, options.sigmaMm, options.threads);
   if (!body) return fail(body.error());
   out.body = *body;
@@ -56,7 +53,33 @@ Result<FittedGarment> fitGarment(const DressForm& form, const GarmentSpec& spec,
     out.under = *layered;
   }
   out.times.penetrationMs = msSince(step);
-  out.times.totalMs = msSince(start);
+  return out;
+}
+
+Result<FittedGarment> fitGarment(const DressForm& form, const GarmentSpec& spec, const Parameters& parameters, const Garment* under,
+                                 const FitOptions& options) {
+  const auto start = Clock::now();
+  auto pattern = makePattern(form, spec, parameters);
+  if (!pattern) return fail(pattern.error());
+  const double patternMs = msSince(start);
+  auto out = finishGarment(form, std::move(*pattern), coveredVertices(form, spec, parameters), int(parameters.at("density")), under, options);
+  if (!out) return out;
+  out->times.patternMs = patternMs;
+  out->times.totalMs = msSince(start);
+  return out;
+}
+
+Result<FittedGarment> fitSketch(const DressForm& form, const SketchOutline& outline, int density, const Garment* under, const FitOptions& options) {
+  if (density < 0 || density > 3) return fail(ErrorCode::InvalidInput, fmt::format("density {} is out of range: 0 to 3 levels of subdivision", density));
+  const auto start = Clock::now();
+  auto coarse = makeSketchGarment(form, outline);
+  if (!coarse) return fail(coarse.error());
+  const double patternMs = msSince(start);
+  coarse->garment.parameters["density"] = float(density);
+  auto out = finishGarment(form, std::move(coarse->garment), std::move(coarse->covered), density, under, options);
+  if (!out) return out;
+  out->times.patternMs = patternMs;
+  out->times.totalMs = msSince(start);
   return out;
 }
 

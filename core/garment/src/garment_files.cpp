@@ -1,5 +1,6 @@
 #include "scanstation/garment/garment_files.hpp"
 
+#include <cmath>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -12,6 +13,71 @@ namespace scanstation::garment {
 namespace {
 
 constexpr std::string_view plyKind = "scanstation-garment";
+
+double rounded(float v, double unit) { return std::round(double(v) / unit) * unit; }
+
+nlohmann::json outlineToJson(const SketchOutline& outline) {
+  nlohmann::json curves = nlohmann::json::array();
+  for (const SketchCurve& c : outline.curves) {
+    nlohmann::json controls = nlohmann::json::array();
+    for (const body::Point2& p : c.spline.controls) controls.push_back({rounded(p.x(), 0.01), rounded(p.y(), 0.01)});
+    curves.push_back({{"segment", segmentName(c.segment)},
+                      {"role", roleName(c.role)},
+                      {"inner", c.inner},
+                      {"spline_tension", rounded(c.spline.tension, 0.001)},
+                      {"controls", controls}});
+  }
+  return {{"category", categoryName(outline.category)}, {"tension", rounded(outline.tension, 0.001)}, {"curves", curves}, {"notes", outline.notes}};
+}
+
+template <typename E>
+Result<E> enumNamed(const JsonFields& fields, const std::string& key, std::initializer_list<E> values, std::string_view (*nameOf)(E)) {
+  auto name = fields.string(key);
+  if (!name) return fail(name.error());
+  for (E v : values)
+    if (nameOf(v) == *name) return v;
+  return fail(ErrorCode::InvalidInput, fmt::format("{}: '{}' is not one this build knows", fields.pathOf(key), *name));
+}
+
+Result<SketchOutline> outlineFromJson(const JsonFields& sketch) {
+  SketchOutline out;
+  auto category = sketch.string("category");
+  if (!category) return fail(category.error());
+  auto parsedCategory = categoryFromName(*category);
+  if (!parsedCategory) return fail(parsedCategory.error().context(sketch.pathOf("category")));
+  out.category = *parsedCategory;
+  auto tension = sketch.number("tension");
+  if (!tension) return fail(tension.error());
+  if (!(*tension >= 0 && *tension <= 1)) return fail(ErrorCode::InvalidInput, sketch.pathOf("tension") + ": must be from 0 to 1");
+  out.tension = float(*tension);
+  auto curves = sketch.array("curves");
+  if (!curves) return fail(curves.error());
+  for (std::size_t i = 0; i < curves->size(); ++i) {
+    auto c = JsonFields::of(*(*curves)[i], fmt::format("{}[{}]", sketch.pathOf("curves"), i));
+    if (!c) return fail(c.error());
+    SketchCurve curve;
+    auto segment = enumNamed(*c, "segment", {SketchSegment::Trunk, SketchSegment::LeftArm, SketchSegment::RightArm}, segmentName);
+    if (!segment) return fail(segment.error());
+    auto role = enumNamed(*c, "role", {CurveRole::LowSide, CurveRole::HighSide, CurveRole::BottomEdge, CurveRole::TopEdge}, roleName);
+    if (!role) return fail(role.error());
+    auto splineTension = c->number("spline_tension");
+    if (!splineTension) return fail(splineTension.error());
+    auto controls = c->array("controls");
+    if (!controls) return fail(controls.error());
+    curve.segment = *segment, curve.role = *role;
+    curve.inner = (*(*curves)[i]).value("inner", false);
+    curve.spline.tension = float(*splineTension);
+    for (std::size_t k = 0; k < controls->size(); ++k) {
+      const nlohmann::json& p = *(*controls)[k];
+      if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+        return fail(ErrorCode::InvalidInput, fmt::format("{}.controls[{}]: must be [x, y]", c->path(), k));
+      curve.spline.controls.emplace_back(p[0].get<float>(), p[1].get<float>());
+    }
+    if (curve.spline.controls.size() < 2) return fail(ErrorCode::InvalidInput, c->path() + ".controls: a curve needs two control points at least");
+    out.curves.push_back(std::move(curve));
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -27,6 +93,7 @@ std::string garmentToJson(const Garment& garment, const GarmentRecord& record) {
                         {"parameters", parameters},
                         {"body", record.body},
                         {"mesh", {{"file", "garment.ply"}, {"vertices", garment.mesh.vertices.size()}, {"triangles", garment.mesh.triangles.size()}}}};
+  if (garment.sketch) doc["sketch"] = outlineToJson(*garment.sketch);
   doc["worn_over"] = record.wornOver ? nlohmann::json(*record.wornOver) : nlohmann::json(nullptr);
   return doc.dump(1) + "\n";
 }
@@ -64,6 +131,13 @@ Result<Garment> readGarment(const std::filesystem::path& dir) {
     auto v = parameters->number(key);
     if (!v) return fail(in(v.error()));
     garment.parameters[key] = float(*v);
+  }
+  if (fields->has("sketch")) {
+    auto sketch = fields->object("sketch");
+    if (!sketch) return fail(in(sketch.error()));
+    auto outline = outlineFromJson(*sketch);
+    if (!outline) return fail(in(outline.error()));
+    garment.sketch = std::move(*outline);
   }
   auto ply = readFile(plyPath);
   if (!ply) return fail(ply.error());

@@ -39,7 +39,7 @@ class PatternMaker {
     for (float y : levelsBetween(low, high, keys, levelSpacingMm)) parts.push_back({y, ringsAt(y)});
     auto woven = weaveParts(parts, spec_.name);
     if (!woven) return fail(woven.error());
-    Garment garment{spec_.name, p_, spec_.colour, std::move(woven->mesh), std::move(woven->faceParts), {}};
+    Garment garment{spec_.name, p_, spec_.colour, std::move(woven->mesh), std::move(woven->faceParts), {}, {}};
     for (std::uint32_t level : woven->vertexLevels) garment.hanging.push_back(top_ && parts[level].y == b.chest);
     return garment;
   }

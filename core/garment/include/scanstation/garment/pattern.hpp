@@ -8,9 +8,11 @@
 // openings: neckline, sleeve ends and hem; waistband and leg hems.
 
 #include <array>
+#include <optional>
 #include <string>
 
 #include "scanstation/garment/garment_library.hpp"
+#include "scanstation/garment/sketch_outline.hpp"
 #include "scanstation/mesh/triangle_mesh.hpp"
 
 namespace scanstation::garment {
@@ -24,6 +26,7 @@ struct Garment {
   // Per vertex: on a ring at a level the garment hangs from (a top: the bust), which refinement
   // keeps in place so that smoothing and subdivision do not take in the girth there.
   std::vector<std::uint8_t> hanging;
+  std::optional<SketchOutline> sketch;  // a sketched garment's outline, which edits change
 };
 
 // `parameters` as resolveParameters gives them (every one present and in range).

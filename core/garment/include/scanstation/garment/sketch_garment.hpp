@@ -1,0 +1,32 @@
+#pragma once
+// A garment built from its sketched outline (thesis 6.3.4 to 6.5). At levels every 20 mm on a grid
+// fixed to the body (so that an edit moves only the levels it reaches), and at each edge and
+// feature exactly, each segment the outline covers gets a ring:
+// - the body's section there (the trunk's; below the crotch, the hull of both legs, which a skirt
+//   goes round), its hollows spanned as taut as the tension says (6.4.3); below the level the
+//   garment hangs from (the bust; a skirt's hips) the hull of that level's ring too, since cloth
+//   falls from where it touches;
+// - a clearance out from the body, then grown out to the sketched sides: above the flare, as the
+//   silhouette needs, most at the sides and least at the front and back (eq. 6-3, the garment
+//   touching at its hanging points); below it, as a wavefront at constant speed (the skirt's or
+//   coat's flare); then stretched so its front-view extent is the sketch's exactly.
+// Sleeves are rings round the arms, grown out round to their sides, cut clear of the garment's
+// body; the rings are woven into one surface (correspondence triangulation, with the sleeves and
+// body sewn into the shoulders), open only at the neckline, hem and sleeve ends.
+
+#include <cstdint>
+#include <vector>
+
+#include "scanstation/garment/pattern.hpp"
+#include "scanstation/garment/sketch_outline.hpp"
+
+namespace scanstation::garment {
+
+struct SketchGarment {
+  Garment garment;                    // its `sketch` holds the outline
+  std::vector<std::uint8_t> covered;  // per body vertex: under the garment
+};
+
+Result<SketchGarment> makeSketchGarment(const DressForm& form, const SketchOutline& outline);
+
+}  // namespace scanstation::garment

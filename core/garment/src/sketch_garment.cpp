@@ -1,0 +1,337 @@
+#include "scanstation/garment/sketch_garment.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "scanstation/garment/front_profile.hpp"
+#include "part_weave.hpp"
+#include "scanstation/garment/curve_evolution.hpp"
+
+namespace scanstation::garment {
+
+using body::BodyPart;
+using body::Point2;
+
+namespace {
+
+constexpr float levelSpacingMm = 20;  // the grid of levels, from the floor
+constexpr float ringEdgeMm = 24;      // along the coarse rings
+constexpr float sectionEdgeMm = 8;    // along a body section while it is shaped
+constexpr float clearanceMm = 4;      // between the body and a garment that touches it (delta of eq. 6-3)
+constexpr float growthStepMm = 4;     // of the wavefront
+constexpr float sampleMm = 2;         // along a fitted curve
+
+// A side of a ring in the front view: x is a section point's second coordinate.
+float frontX(const Point2& p) { return p.y(); }
+
+std::pair<float, float> frontExtent(const std::vector<Point2>& ring) {
+  float lo = 1e30f, hi = -1e30f;
+  for (const Point2& p : ring) lo = std::min(lo, frontX(p)), hi = std::max(hi, frontX(p));
+  return {lo, hi};
+}
+
+struct Outline {  // the front view's sides at one level, where drawn
+  std::optional<float> low, high;
+};
+
+// Grows `base` out to the outline (6.3.5): by `flare` as a wavefront at one speed all round, by the
+// rest in proportion to how sideways each point faces (the garment stays on the body at its front
+// and back); then stretches each side about the middle to the outline's extent exactly -- in, too,
+// where cloth fallen from above is wider than the outline, but never nearer the body's own extent
+// `body` than the clearance: the garment cannot be tighter than the body.
+Ring fitToOutline(Ring base, const Outline& outline, float flare, std::pair<float, float> body) {
+  const auto [lo, hi] = frontExtent(base);
+  const float dLow = outline.low ? std::max(0.0f, lo - *outline.low) : 0.0f;
+  const float dHigh = outline.high ? std::max(0.0f, *outline.high - hi) : 0.0f;
+  if (dLow > 0 || dHigh > 0) {
+    const float width = std::max(hi - lo, 1.0f);
+    base = growRing(
+        std::move(base),
+        [&](const Point2& p, const Point2& n) {
+          const float sideways = n.y() < 0 ? -n.y() * dLow : n.y() * dHigh;
+          const float round = dLow + (dHigh - dLow) * std::clamp((frontX(p) - lo) / width, 0.0f, 1.0f);
+          return (1 - flare) * sideways + flare * round;
+        },
+        growthStepMm);
+  }
+  const auto [gLo, gHi] = frontExtent(base);
+  const float middle = 0.5f * (lo + hi);
+  const float targetLow = outline.low ? std::min(*outline.low, body.first - clearanceMm) : gLo;
+  const float targetHigh = outline.high ? std::max(*outline.high, body.second + clearanceMm) : gHi;
+  const float sLow = middle - gLo > 1 ? (middle - targetLow) / (middle - gLo) : 1, sHigh = gHi - middle > 1 ? (targetHigh - middle) / (gHi - middle) : 1;
+  for (Point2& p : base) {
+    const float x = frontX(p);
+    p.y() = middle + (x - middle) * (x < middle ? sLow : sHigh);
+  }
+  return resampleRing(base, ringEdgeMm);
+}
+
+Ring offsetAlongNormals(Ring ring, float by) {
+  const std::vector<Point2> normals = curveNormals(ring);
+  for (std::size_t i = 0; i < ring.size(); ++i) ring[i] += by * normals[i];
+  return ring;
+}
+
+struct Sleeve {
+  BodyPart arm;
+  float end = 0;  // the height of its cuff
+  std::vector<Point2> low, high;  // its sides, sampled
+};
+
+class SketchBuilder {
+ public:
+  SketchBuilder(const DressForm& form, const SketchOutline& outline) : form_(form), outline_(outline), b_(form.levels()) {}
+
+  Result<SketchGarment> run() {
+    const FrontProfile profile = FrontProfile::of(form_);
+    for (const SketchCurve& c : outline_.curves) sampled_.push_back(c.spline.sample(sampleMm));
+    const std::vector<Point2>* trunkSides[2] = {curve(SketchSegment::Trunk, CurveRole::LowSide), curve(SketchSegment::Trunk, CurveRole::HighSide)};
+    if (!trunkSides[0] && !trunkSides[1]) return fail(ErrorCode::InvalidInput, "the outline has no side of the garment's body");
+    for (std::size_t i = 0; i < 2; ++i)
+      if (trunkSides[i]) trunkSides_[i] = *trunkSides[i];
+    takeSleeves(profile);
+    if (Status s = takeEdges(profile); !s) return fail(s.error());
+
+    const bool skirtLike = outline_.category == SketchCategory::Skirt || outline_.category == SketchCategory::Dress;
+    hangY_ = outline_.category == SketchCategory::Skirt ? top_ : std::min(top_, b_.chest);
+    flareStart_ = skirtLike ? hipLevel(profile) : b_.waist;
+    flareFull_ = b_.crotch - 0.05f * b_.stature;
+
+    std::vector<float> keys{bottom_, top_, hangY_, b_.crotch - 3, b_.crotch + 3};
+    for (float armpit : b_.armpits) keys.insert(keys.end(), {armpit - 3, armpit + 3});
+    for (const Sleeve& s : sleeves_) keys.push_back(s.end);
+    const std::vector<float> heights = gridLevels(std::min(bottom_, lowestSleeveEnd()), top_, keys);
+    // Top down, for the cloth to fall from the level it hangs from.
+    std::vector<PartLevel> levels(heights.size());
+    Ring fallen;  // the hull of the trunk's sections from the hanging level down, at grid levels only
+    for (std::size_t i = heights.size(); i-- > 0;) {
+      const float y = heights[i];
+      const std::vector<PartContour> section = form_.sectionAt(y);
+      Ring base = y >= bottom_ && y <= top_ ? trunkBase(section, y) : Ring{};
+      if (!base.empty() && y <= hangY_) {
+        if (!fallen.empty()) {
+          base.insert(base.end(), fallen.begin(), fallen.end());
+          base = resampleRing(body::convexHull(std::move(base)), sectionEdgeMm);
+        }
+        if (onGrid(y) || y == hangY_) fallen = base;
+      }
+      levels[i] = {y, ringsAt(y, section, std::move(base))};
+    }
+    auto woven = weaveParts(levels, name());
+    if (!woven) return fail(woven.error());
+    SketchGarment out;
+    Garment& g = out.garment;
+    g.name = name();
+    g.parameters = {{"tension", outline_.tension}};
+    g.colour = colour();
+    g.mesh = std::move(woven->mesh);
+    g.faceParts = std::move(woven->faceParts);
+    for (std::uint32_t level : woven->vertexLevels) g.hanging.push_back(levels[level].y == hangY_);
+    g.sketch = outline_;
+    out.covered = coveredVertices();
+    return out;
+  }
+
+ private:
+  const std::vector<Point2>* curve(SketchSegment segment, CurveRole role) const {
+    for (std::size_t i = 0; i < outline_.curves.size(); ++i)
+      if (outline_.curves[i].segment == segment && outline_.curves[i].role == role) return &sampled_[i];
+    return nullptr;
+  }
+
+  static std::pair<float, float> heights(const std::vector<Point2>& line) {
+    float lo = 1e30f, hi = -1e30f;
+    for (const Point2& p : line) lo = std::min(lo, p.y()), hi = std::max(hi, p.y());
+    return {lo, hi};
+  }
+
+  // The height of an edge where it crosses its segment, if drawn across at least half of it.
+  std::optional<float> edge(const FrontProfile& profile, SketchSegment segment, CurveRole role) const {
+    const std::vector<Point2>* line = curve(segment, role);
+    if (!line) return std::nullopt;
+    const auto [lo, hi] = heights(*line);
+    const Span* span = profile.at(segment, 0.5f * (lo + hi));
+    if (!span) return std::nullopt;
+    float left = 1e30f, right = -1e30f;
+    for (const Point2& p : *line) left = std::min(left, p.x()), right = std::max(right, p.x());
+    if (std::min(right, span->hi) - std::max(left, span->lo) < 0.5f * (span->hi - span->lo)) return std::nullopt;
+    return edgeHeight(*line, span->lo, span->hi);
+  }
+
+  void takeSleeves(const FrontProfile& profile) {
+    if (outline_.category == SketchCategory::Skirt) return;
+    for (auto [segment, arm] : {std::pair{SketchSegment::LeftArm, BodyPart::LeftArm}, std::pair{SketchSegment::RightArm, BodyPart::RightArm}}) {
+      const std::vector<Point2>* low = curve(segment, CurveRole::LowSide);
+      const std::vector<Point2>* high = curve(segment, CurveRole::HighSide);
+      if (!low && !high) continue;
+      Sleeve s{arm, 1e30f, low ? *low : std::vector<Point2>{}, high ? *high : std::vector<Point2>{}};
+      for (const std::vector<Point2>* side : {low, high})
+        if (side) s.end = std::min(s.end, heights(*side).first);
+      if (auto cuff = edge(profile, segment, CurveRole::BottomEdge)) s.end = *cuff;
+      s.end = std::clamp(s.end, b_.wrist, armpitOf(arm) - 0.02f * b_.stature);
+      sleeves_.push_back(std::move(s));
+    }
+  }
+
+  float armpitOf(BodyPart arm) const { return b_.armpits[arm == BodyPart::LeftArm ? body::Left : body::Right]; }
+
+  Status takeEdges(const FrontProfile& profile) {
+    float sideLow = 1e30f, sideHigh = -1e30f;
+    for (const std::vector<Point2>& side : trunkSides_)
+      if (!side.empty()) {
+        const auto [lo, hi] = heights(side);
+        sideLow = std::min(sideLow, lo), sideHigh = std::max(sideHigh, hi);
+      }
+    bottom_ = edge(profile, SketchSegment::Trunk, CurveRole::BottomEdge).value_or(sideLow);
+    const float neckline = b_.neck - 0.01f * b_.stature;
+    top_ = edge(profile, SketchSegment::Trunk, CurveRole::TopEdge).value_or(sleeves_.empty() ? sideHigh : neckline);
+    // Without sleeves a garment's body stops under the arms; a skirt stops under the bust.
+    const float highest = outline_.category == SketchCategory::Skirt ? b_.chest : sleeves_.empty() ? b_.armpit - 0.01f * b_.stature : neckline;
+    top_ = std::min(top_, highest);
+    bottom_ = std::max(bottom_, b_.floor + 0.02f * b_.stature);
+    if (top_ - bottom_ < 2 * levelSpacingMm)
+      return fail(ErrorCode::InvalidInput, fmt::format("the garment's body would be {:.0f} mm long, between {:.0f} and {:.0f} mm: draw its sides longer",
+                                                       std::max(0.0f, top_ - bottom_), bottom_, top_));
+    return {};
+  }
+
+  // Where the trunk is widest between the crotch and the waist: the seat a skirt hangs from.
+  float hipLevel(const FrontProfile& profile) const {
+    float best = b_.crotch, widest = 0;
+    for (float y = b_.crotch; y <= b_.waist; y += 10)
+      if (const Span* s = profile.at(SketchSegment::Trunk, y); s && s->hi - s->lo > widest) widest = s->hi - s->lo, best = y;
+    return best;
+  }
+
+  float lowestSleeveEnd() const {
+    float y = 1e30f;
+    for (const Sleeve& s : sleeves_) y = std::min(y, s.end);
+    return y;
+  }
+
+  // The grid's levels in [low, high], and the keys exactly; a grid level within a quarter spacing
+  // of a key gives way to it.
+  std::vector<float> gridLevels(float low, float high, std::vector<float> keys) const {
+    std::erase_if(keys, [&](float y) { return y < low || y > high; });
+    std::vector<float> out = keys;
+    for (float y = b_.floor + levelSpacingMm * std::ceil((low - b_.floor) / levelSpacingMm); y <= high; y += levelSpacingMm)
+      if (std::ranges::none_of(keys, [&](float k) { return std::abs(k - y) < 0.25f * levelSpacingMm; })) out.push_back(y);
+    std::ranges::sort(out);
+    out.erase(std::unique(out.begin(), out.end(), [](float a, float b) { return b - a < 2; }), out.end());
+    return out;
+  }
+
+  // The trunk's section at y, its hollows spanned: one contour, shaped by the tension; the legs
+  // below the crotch, or a contour in pieces, by their hull.
+  bool onGrid(float y) const {
+    const float k = (y - b_.floor) / levelSpacingMm;
+    return std::abs(k - std::round(k)) < 1e-3f;
+  }
+
+  Ring trunkBase(const std::vector<PartContour>& section, float y) const {
+    std::vector<const PartContour*> trunk;
+    for (const PartContour& c : section)
+      if (isTrunk(c.part) || (isLeg(c.part) && y < b_.crotch)) trunk.push_back(&c);
+    if (trunk.empty()) return {};
+    if (trunk.size() == 1) return fillHollows(resampleRing(trunk[0]->contour.points, sectionEdgeMm), ShapeTension{outline_.tension});
+    std::vector<Point2> all;
+    for (const PartContour* c : trunk) all.insert(all.end(), c->contour.points.begin(), c->contour.points.end());
+    return resampleRing(body::convexHull(std::move(all)), sectionEdgeMm);
+  }
+
+  std::vector<Point2> trunkBody(const std::vector<PartContour>& section, float y) const {
+    std::vector<Point2> all;
+    for (const PartContour& c : section)
+      if (isTrunk(c.part) || (isLeg(c.part) && y < b_.crotch)) all.insert(all.end(), c.contour.points.begin(), c.contour.points.end());
+    return all;
+  }
+
+  Outline trunkOutline(float y) const {
+    Outline o;
+    if (!trunkSides_[0].empty()) o.low = sideAt(trunkSides_[0], CurveRole::LowSide, y);
+    if (!trunkSides_[1].empty()) o.high = sideAt(trunkSides_[1], CurveRole::HighSide, y);
+    // Over the shoulders the sleeves' outer sides are the garment's.
+    for (const Sleeve& s : sleeves_) {
+      if (y < armpitOf(s.arm)) continue;
+      if (s.arm == BodyPart::RightArm && !s.low.empty())
+        if (auto x = sideAt(s.low, CurveRole::LowSide, y)) o.low = x;
+      if (s.arm == BodyPart::LeftArm && !s.high.empty())
+        if (auto x = sideAt(s.high, CurveRole::HighSide, y)) o.high = x;
+    }
+    return o;
+  }
+
+  float flareAt(float y) const { return std::clamp((flareStart_ - y) / std::max(flareStart_ - flareFull_, 1.0f), 0.0f, 1.0f); }
+
+  // The level's rings: the trunk's from its base (its section shaped and fallen), the sleeves'.
+  std::vector<PartRing> ringsAt(float y, const std::vector<PartContour>& section, Ring base) const {
+    std::vector<PartRing> rings;
+    if (!base.empty()) {
+      std::vector<Point2> body = trunkBody(section, y);
+      Ring ring = fitToOutline(offsetAlongNormals(std::move(base), clearanceMm), trunkOutline(y), flareAt(y), frontExtent(body));
+      if (!ring.empty()) rings.push_back({BodyPart::Torso, std::move(ring), std::move(body)});
+    }
+    for (const Sleeve& s : sleeves_) {
+      if (y < s.end) continue;
+      for (const PartContour& c : section) {
+        if (c.part != s.arm) continue;
+        Outline o;
+        if (!s.low.empty()) o.low = sideAt(s.low, CurveRole::LowSide, y);
+        if (!s.high.empty()) o.high = sideAt(s.high, CurveRole::HighSide, y);
+        Ring ring = fitToOutline(offsetHull(c.contour.points, clearanceMm, sectionEdgeMm), o, 1, frontExtent(c.contour.points));
+        if (!ring.empty()) rings.push_back({s.arm, std::move(ring), c.contour.points});
+      }
+    }
+    for (PartRing& sleeve : rings) {
+      if (!isArm(sleeve.part)) continue;
+      for (PartRing& trunk : rings)
+        if (isTrunk(trunk.part)) separateFrom({sleeve.ring, sleeve.body}, {trunk.ring, trunk.body}, 0, 2, 2, ringEdgeMm);
+    }
+    return rings;
+  }
+
+  std::vector<std::uint8_t> coveredVertices() const {
+    const body::BodySurface& surface = form_.surface();
+    std::vector<std::uint8_t> covered(surface.mesh.vertices.size(), 0);
+    for (std::size_t v = 0; v < covered.size(); ++v) {
+      const float y = surface.mesh.vertices[v].y();
+      const BodyPart part = surface.vertexParts[v];
+      if (!(y > bottom_ + 1 && y < top_ - 1) && !isArm(part)) continue;
+      if (isArm(part)) {
+        const bool underShoulder = y > armpitOf(part) && y < top_ - 1;
+        const bool underSleeve = std::ranges::any_of(sleeves_, [&](const Sleeve& s) { return s.arm == part && y > s.end + 1 && y < top_ - 1; });
+        covered[v] = underShoulder || underSleeve;
+      } else {
+        covered[v] = part != BodyPart::Head;
+      }
+    }
+    return covered;
+  }
+
+  std::string name() const { return fmt::format("sketched_{}", categoryName(outline_.category)); }
+
+  std::array<float, 4> colour() const {
+    switch (outline_.category) {
+      case SketchCategory::Coat: return {0.35f, 0.25f, 0.18f, 1};
+      case SketchCategory::Skirt: return {0.55f, 0.1f, 0.2f, 1};
+      case SketchCategory::Dress: return {0.15f, 0.3f, 0.6f, 1};
+      case SketchCategory::Top: return {0.85f, 0.8f, 0.7f, 1};
+    }
+    return {0.8f, 0.8f, 0.8f, 1};
+  }
+
+  const DressForm& form_;
+  const SketchOutline& outline_;
+  const BodyLevels& b_;
+  std::vector<std::vector<Point2>> sampled_;  // per curve
+  std::array<std::vector<Point2>, 2> trunkSides_;  // the trunk's low and high sides, sampled (empty where not drawn)
+  std::vector<Sleeve> sleeves_;
+  float bottom_ = 0, top_ = 0, hangY_ = 0, flareStart_ = 0, flareFull_ = 0;
+};
+
+}  // namespace
+
+Result<SketchGarment> makeSketchGarment(const DressForm& form, const SketchOutline& outline) { return SketchBuilder(form, outline).run(); }
+
+}  // namespace scanstation::garment

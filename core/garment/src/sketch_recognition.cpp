@@ -1,0 +1,334 @@
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <map>
+#include <numbers>
+
+#include "scanstation/garment/front_profile.hpp"
+#include "scanstation/garment/sketch_outline.hpp"
+
+namespace scanstation::garment {
+
+using body::Point2;
+
+namespace {
+
+constexpr float strokeStepMm = 5;        // strokes are resampled this far apart, whatever the device gave
+constexpr int cornerWindow = 4;          // samples each side of a point when its turn is measured
+constexpr float cornerTurn = std::numbers::pi_v<float> * 40 / 180;
+constexpr float shortestPieceMm = 30;    // shorter pieces are hooks and overshoots at corners
+constexpr float dotMm = 15;              // a stroke shorter than this is a tap
+constexpr std::size_t scribblePieces = 8;  // a stroke cut into more is a scribble
+constexpr float farthestMm = 250;        // from the body, for a piece to belong to it
+constexpr float alongWithin = std::numbers::pi_v<float> * 45 / 180;  // of a segment's axis, for a side
+constexpr float sameAxisWithin = std::numbers::pi_v<float> * 30 / 180;  // for a side to prefer that segment
+constexpr float gridMm = 5;              // grouped pieces are sampled this often along the curve
+
+struct Piece {
+  std::size_t stroke = 0;
+  std::vector<Point2> points;
+};
+
+float lengthOf(const std::vector<Point2>& line) {
+  float l = 0;
+  for (std::size_t i = 1; i < line.size(); ++i) l += (line[i] - line[i - 1]).norm();
+  return l;
+}
+
+std::vector<Point2> resampled(const std::vector<Point2>& points, float step) {
+  std::vector<Point2> out;
+  if (points.empty()) return out;
+  out.push_back(points.front());
+  float carried = 0;
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const Point2 a = points[i - 1], d = points[i] - a;
+    const float l = d.norm();
+    float at = step - carried;
+    while (at <= l) {
+      out.push_back(a + d * (at / l));
+      at += step;
+    }
+    carried = l - (at - step);
+  }
+  if ((out.back() - points.back()).norm() > 0.25f * step) out.push_back(points.back());
+  return out;
+}
+
+// Cuts a resampled stroke where it turns sharply (the armpit, a cuff's corner), at each run of
+// sharp turns' sharpest point.
+std::vector<std::vector<Point2>> splitAtCorners(const std::vector<Point2>& line) {
+  const int n = int(line.size());
+  std::vector<float> turn(std::size_t(n), 0.0f);
+  for (int i = cornerWindow; i + cornerWindow < n; ++i) {
+    const Point2 a = line[std::size_t(i)] - line[std::size_t(i - cornerWindow)], b = line[std::size_t(i + cornerWindow)] - line[std::size_t(i)];
+    if (a.norm() > 0 && b.norm() > 0) turn[std::size_t(i)] = std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0f, 1.0f));
+  }
+  std::vector<std::vector<Point2>> pieces(1);
+  for (int i = 0; i < n; ++i) {
+    pieces.back().push_back(line[std::size_t(i)]);
+    const float t = turn[std::size_t(i)];
+    const bool peak = t > cornerTurn && t >= turn[std::size_t(std::max(i - 1, 0))] && t > turn[std::size_t(std::min(i + 1, n - 1))];
+    if (peak) pieces.push_back({line[std::size_t(i)]});
+  }
+  return pieces;
+}
+
+// The direction (unit) the points spread along most.
+Point2 majorAxis(const std::vector<Point2>& points) {
+  Point2 mean = Point2::Zero();
+  for (const Point2& p : points) mean += p;
+  mean /= float(points.size());
+  float xx = 0, xy = 0, yy = 0;
+  for (const Point2& p : points) {
+    const Point2 d = p - mean;
+    xx += d.x() * d.x(), xy += d.x() * d.y(), yy += d.y() * d.y();
+  }
+  const float angle = 0.5f * std::atan2(2 * xy, xx - yy);
+  return {std::cos(angle), std::sin(angle)};
+}
+
+// Mean distance of the piece's points to the segment, over the points at heights where it is;
+// none when fewer than half are.
+std::optional<float> distanceTo(const FrontProfile& body, SketchSegment segment, const std::vector<Point2>& points) {
+  float sum = 0;
+  std::size_t counted = 0;
+  for (const Point2& p : points)
+    if (const Span* s = body.at(segment, p.y())) sum += s->distance(p.x()), ++counted;
+  if (2 * counted < points.size()) return std::nullopt;
+  return sum / float(counted);
+}
+
+float insideFraction(const FrontProfile& body, SketchSegment segment, const std::vector<Point2>& points) {
+  std::size_t inside = 0;
+  for (const Point2& p : points)
+    if (const Span* s = body.at(segment, p.y()); s && s->contains(p.x())) ++inside;
+  return float(inside) / float(points.size());
+}
+
+struct Group {
+  std::vector<const Piece*> pieces;
+  bool inner = false;
+};
+
+// The pieces of one side (x along y) or one edge (y along x) as one sequence of points: on a grid
+// along the independent axis, the mean of where each piece crosses it, the pieces averaged where
+// they overlap; gaps between them are left for the spline to bridge.
+std::vector<Point2> merged(const Group& group, bool side) {
+  const auto along = [&](const Point2& p) { return side ? p.y() : p.x(); };
+  const auto across = [&](const Point2& p) { return side ? p.x() : p.y(); };
+  std::map<long, std::pair<float, int>> grid;  // cell -> sum of the pieces' means, pieces
+  for (const Piece* piece : group.pieces) {
+    std::map<long, std::pair<float, int>> own;
+    for (std::size_t i = 1; i < piece->points.size(); ++i) {
+      const Point2 a = piece->points[i - 1], b = piece->points[i];
+      const float lo = std::min(along(a), along(b)), hi = std::max(along(a), along(b));
+      for (long c = long(std::ceil(lo / gridMm)); float(c) * gridMm <= hi; ++c) {
+        const float t = hi > lo ? (float(c) * gridMm - along(a)) / (along(b) - along(a)) : 0.0f;
+        auto& [sum, count] = own[c];
+        sum += across(a) + t * (across(b) - across(a)), ++count;
+      }
+    }
+    for (const auto& [c, value] : own) {
+      auto& [sum, count] = grid[c];
+      sum += value.first / float(value.second), ++count;
+    }
+  }
+  std::vector<Point2> out;
+  for (const auto& [c, value] : grid) {
+    const float a = float(c) * gridMm, b = value.first / float(value.second);
+    out.push_back(side ? Point2(b, a) : Point2(a, b));
+  }
+  if (side) std::ranges::reverse(out);  // sides run top to bottom, edges left to right
+  return out;
+}
+
+class Recogniser {
+ public:
+  Recogniser(const Sketch& sketch, const DressForm& form) : sketch_(sketch), form_(form), body_(FrontProfile::of(form)) {}
+
+  Result<SketchOutline> run() {
+    SketchOutline outline{sketch_.category, 0.8f, {}, {}};
+    notes_ = &outline.notes;
+    for (std::size_t s = 0; s < sketch_.strokes.size(); ++s) cut(s);
+    for (const Piece& piece : pieces_) place(piece);
+    giveShouldersToSleeves();
+    // An edge across the trunk is its top when above the middle of what its sides span.
+    float sidesLow = 1e30f, sidesHigh = -1e30f;
+    for (const auto& [key, group] : groups_)
+      if (key.first == SketchSegment::Trunk && (key.second == CurveRole::LowSide || key.second == CurveRole::HighSide))
+        for (const Piece* p : group.pieces)
+          for (const Point2& q : p->points) sidesLow = std::min(sidesLow, q.y()), sidesHigh = std::max(sidesHigh, q.y());
+    if (sidesLow > sidesHigh) return fail(ErrorCode::InvalidInput, nothingMessage());
+    for (auto& [segment, piece] : edges_) {
+      const float y = meanY(piece->points);
+      const CurveRole role = segment == SketchSegment::Trunk && y > 0.5f * (sidesLow + sidesHigh) ? CurveRole::TopEdge : CurveRole::BottomEdge;
+      Group& g = groups_[{segment, role}];
+      g.pieces.push_back(piece);
+      g.inner = true;
+    }
+    for (const auto& [key, group] : groups_) {
+      const bool side = key.second == CurveRole::LowSide || key.second == CurveRole::HighSide;
+      auto spline = fitCardinalSpline(merged(group, side), controlSpacingMm);
+      if (!spline) {
+        notes_->push_back(fmt::format("the {} {} is too short to fit a curve to, and is left out", segmentName(key.first), roleName(key.second)));
+        continue;
+      }
+      outline.curves.push_back({key.first, key.second, group.inner, std::move(*spline)});
+    }
+    return outline;
+  }
+
+ private:
+  static float meanY(const std::vector<Point2>& points) {
+    float y = 0;
+    for (const Point2& p : points) y += p.y();
+    return y / float(points.size());
+  }
+
+  std::string nothingMessage() const {
+    std::string m = "the sketch has no side of the garment's body: draw its outline down both sides of the body";
+    for (const std::string& note : *notes_) m += "; " + note;
+    return m;
+  }
+
+  void cut(std::size_t s) {
+    const std::vector<Point2> line = resampled(sketch_.strokes[s].points, strokeStepMm);
+    if (lengthOf(line) < dotMm) {
+      notes_->push_back(fmt::format("stroke {} is a dot, not a line", s));
+      return;
+    }
+    std::vector<std::vector<Point2>> parts = splitAtCorners(line);
+    if (parts.size() > scribblePieces) {
+      notes_->push_back(fmt::format("stroke {} turns {} times: a scribble, not an outline", s, parts.size() - 1));
+      return;
+    }
+    for (std::vector<Point2>& part : parts) {
+      const float length = lengthOf(part);
+      if (length < shortestPieceMm) continue;
+      if ((part.front() - part.back()).norm() < 0.2f * length) {
+        notes_->push_back(fmt::format("stroke {} closes on itself: a loop, not an outline", s));
+        continue;
+      }
+      pieces_.push_back({s, std::move(part)});
+    }
+  }
+
+  // The segment nearest to the piece (6.3.1); a side of it if the piece runs along its axis, an
+  // edge across it otherwise.
+  void place(const Piece& piece) {
+    const std::vector<SketchSegment> candidates = sketch_.category == SketchCategory::Skirt
+                                                      ? std::vector{SketchSegment::Trunk}
+                                                      : std::vector{SketchSegment::Trunk, SketchSegment::LeftArm, SketchSegment::RightArm};
+    // A piece running along a segment's axis is a side of the nearest such segment (an arm's inner
+    // side passes close to the trunk, but slants as the arm does); any other, of the nearest.
+    const Point2 direction = majorAxis(piece.points);
+    std::optional<SketchSegment> best;
+    for (bool alongOnly : {true, false}) {
+      float bestDistance = farthestMm;
+      for (SketchSegment segment : candidates) {
+        if (alongOnly && std::abs(direction.dot(body_.axisDirection(segment))) < std::cos(sameAxisWithin)) continue;
+        if (auto d = distanceTo(body_, segment, piece.points); d && *d < bestDistance) best = segment, bestDistance = *d;
+      }
+      if (best) break;
+    }
+    if (!best) {
+      notes_->push_back(fmt::format("stroke {} passes nowhere near the body", piece.stroke));
+      return;
+    }
+    if (std::abs(direction.dot(body_.axisDirection(*best))) < std::cos(alongWithin)) {
+      edges_.emplace_back(*best, &piece);
+      return;
+    }
+    float offset = 0;
+    for (const Point2& p : piece.points) offset += p.x() - body_.axisX(*best, p.y());
+    Group& g = groups_[{*best, offset < 0 ? CurveRole::LowSide : CurveRole::HighSide}];
+    g.pieces.push_back(&piece);
+    g.inner = g.inner || insideFraction(body_, *best, piece.points) > 0.5f;
+  }
+
+  // A trunk side drawn over the shoulder, above the armpit, where that side has a sleeve, is the
+  // sleeve's outer side: the arm joins the trunk there.
+  void giveShouldersToSleeves() {
+    for (auto [arm, outer, armpit] : {std::tuple{SketchSegment::LeftArm, CurveRole::HighSide, form_.levels().armpits[body::Left]},
+                                      std::tuple{SketchSegment::RightArm, CurveRole::LowSide, form_.levels().armpits[body::Right]}}) {
+      if (!groups_.contains({arm, CurveRole::LowSide}) && !groups_.contains({arm, CurveRole::HighSide})) continue;
+      auto trunk = groups_.find({SketchSegment::Trunk, outer});
+      if (trunk == groups_.end()) continue;
+      Group& sleeve = groups_[{arm, outer}];
+      std::erase_if(trunk->second.pieces, [&](const Piece* p) {
+        if (meanY(p->points) <= armpit) return false;
+        sleeve.pieces.push_back(p);
+        return true;
+      });
+      if (trunk->second.pieces.empty()) groups_.erase(trunk);
+    }
+  }
+
+  const Sketch& sketch_;
+  const DressForm& form_;
+  FrontProfile body_;
+  std::vector<std::string>* notes_ = nullptr;
+  std::vector<Piece> pieces_;
+  std::map<std::pair<SketchSegment, CurveRole>, Group> groups_;
+  std::vector<std::pair<SketchSegment, const Piece*>> edges_;
+};
+
+}  // namespace
+
+std::string_view segmentName(SketchSegment segment) {
+  switch (segment) {
+    case SketchSegment::Trunk: return "trunk";
+    case SketchSegment::LeftArm: return "left_arm";
+    case SketchSegment::RightArm: return "right_arm";
+  }
+  return "?";
+}
+
+std::string_view roleName(CurveRole role) {
+  switch (role) {
+    case CurveRole::LowSide: return "low_side";
+    case CurveRole::HighSide: return "high_side";
+    case CurveRole::BottomEdge: return "bottom_edge";
+    case CurveRole::TopEdge: return "top_edge";
+  }
+  return "?";
+}
+
+Result<SketchOutline> recogniseSketch(const Sketch& sketch, const DressForm& form) { return Recogniser(sketch, form).run(); }
+
+Status moveControlPoint(SketchOutline& outline, std::size_t curve, std::size_t point, const Point2& to) {
+  if (curve >= outline.curves.size())
+    return fail(ErrorCode::InvalidInput, fmt::format("curve {} does not exist: the outline has {} curves", curve, outline.curves.size()));
+  std::vector<Point2>& controls = outline.curves[curve].spline.controls;
+  if (point >= controls.size())
+    return fail(ErrorCode::InvalidInput, fmt::format("curve {} has no control point {}: it has {}", curve, point, controls.size()));
+  if (!to.allFinite() || to.cwiseAbs().maxCoeff() > maxSketchCoordinateMm)
+    return fail(ErrorCode::InvalidInput, fmt::format("control point {}:{} cannot move to ({}, {}): outside the sketch's frame", curve, point, to.x(), to.y()));
+  controls[point] = to;
+  return {};
+}
+
+std::optional<float> sideAt(const std::vector<Point2>& line, CurveRole role, float y) {
+  std::optional<float> out;
+  for (std::size_t i = 1; i < line.size(); ++i) {
+    const Point2 a = line[i - 1], b = line[i];
+    if ((a.y() - y) * (b.y() - y) > 0 || a.y() == b.y()) continue;
+    const float x = a.x() + (y - a.y()) / (b.y() - a.y()) * (b.x() - a.x());
+    out = !out ? x : role == CurveRole::LowSide ? std::min(*out, x) : std::max(*out, x);
+  }
+  return out;
+}
+
+std::optional<float> edgeHeight(const std::vector<Point2>& line, float xLow, float xHigh) {
+  float sum = 0, weight = 0;
+  for (std::size_t i = 1; i < line.size(); ++i) {
+    const Point2 m = 0.5f * (line[i - 1] + line[i]);
+    if (m.x() < xLow || m.x() > xHigh) continue;
+    const float w = (line[i] - line[i - 1]).norm();
+    sum += w * m.y(), weight += w;
+  }
+  if (weight <= 0) return std::nullopt;
+  return sum / weight;
+}
+
+}  // namespace scanstation::garment
