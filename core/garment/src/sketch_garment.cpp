@@ -21,6 +21,7 @@ constexpr float sectionEdgeMm = 8;    // along a body section while it is shaped
 constexpr float clearanceMm = 4;      // between the body and a garment that touches it (delta of eq. 6-3)
 constexpr float growthStepMm = 4;     // of the wavefront
 constexpr float sampleMm = 2;         // along a fitted curve
+constexpr float sideReachMm = 60;     // past a side's end, where it still holds
 
 // A side of a ring in the front view: x is a section point's second coordinate.
 float frontX(const Point2& p) { return p.y(); }
@@ -67,6 +68,16 @@ Ring fitToOutline(Ring base, const Outline& outline, float flare, std::pair<floa
   return resampleRing(base, ringEdgeMm);
 }
 
+// A side's x at height y; a little past its ends (a hem drawn lower than the side reached, a
+// cuff square to a slanting arm), the x of the end: the side goes on straight down to the edge.
+std::optional<float> sideNear(const std::vector<Point2>& side, CurveRole role, float y) {
+  if (auto x = sideAt(side, role, y)) return x;
+  const auto [low, high] = std::ranges::minmax_element(side, {}, [](const Point2& p) { return p.y(); });
+  if (y < low->y() && y > low->y() - sideReachMm) return low->x();
+  if (y > high->y() && y < high->y() + sideReachMm) return high->x();
+  return std::nullopt;
+}
+
 Ring offsetAlongNormals(Ring ring, float by) {
   const std::vector<Point2> normals = curveNormals(ring);
   for (std::size_t i = 0; i < ring.size(); ++i) ring[i] += by * normals[i];
@@ -102,6 +113,10 @@ class SketchBuilder {
     for (float armpit : b_.armpits) keys.insert(keys.end(), {armpit - 3, armpit + 3});
     for (const Sleeve& s : sleeves_) keys.push_back(s.end);
     const std::vector<float> heights = gridLevels(std::min(bottom_, lowestSleeveEnd()), top_, keys);
+    // Edges within a level's merging distance of another key are at that key's level.
+    const auto snap = [&](float& y) { y = *std::ranges::min_element(heights, {}, [&](float h) { return std::abs(h - y); }); };
+    snap(bottom_), snap(top_), snap(hangY_);
+    for (Sleeve& s : sleeves_) snap(s.end);
     // Top down, for the cloth to fall from the level it hangs from.
     std::vector<PartLevel> levels(heights.size());
     Ring fallen;  // the hull of the trunk's sections from the hanging level down, at grid levels only
@@ -130,6 +145,8 @@ class SketchBuilder {
     for (std::uint32_t level : woven->vertexLevels) g.hanging.push_back(levels[level].y == hangY_);
     g.sketch = outline_;
     out.covered = coveredVertices();
+    out.openings = {bottom_, top_};
+    for (const Sleeve& s : sleeves_) out.openings.push_back(s.end);
     return out;
   }
 
@@ -249,15 +266,15 @@ class SketchBuilder {
 
   Outline trunkOutline(float y) const {
     Outline o;
-    if (!trunkSides_[0].empty()) o.low = sideAt(trunkSides_[0], CurveRole::LowSide, y);
-    if (!trunkSides_[1].empty()) o.high = sideAt(trunkSides_[1], CurveRole::HighSide, y);
+    if (!trunkSides_[0].empty()) o.low = sideNear(trunkSides_[0], CurveRole::LowSide, y);
+    if (!trunkSides_[1].empty()) o.high = sideNear(trunkSides_[1], CurveRole::HighSide, y);
     // Over the shoulders the sleeves' outer sides are the garment's.
     for (const Sleeve& s : sleeves_) {
       if (y < armpitOf(s.arm)) continue;
       if (s.arm == BodyPart::RightArm && !s.low.empty())
-        if (auto x = sideAt(s.low, CurveRole::LowSide, y)) o.low = x;
+        if (auto x = sideNear(s.low, CurveRole::LowSide, y)) o.low = x;
       if (s.arm == BodyPart::LeftArm && !s.high.empty())
-        if (auto x = sideAt(s.high, CurveRole::HighSide, y)) o.high = x;
+        if (auto x = sideNear(s.high, CurveRole::HighSide, y)) o.high = x;
     }
     return o;
   }
@@ -277,8 +294,8 @@ class SketchBuilder {
       for (const PartContour& c : section) {
         if (c.part != s.arm) continue;
         Outline o;
-        if (!s.low.empty()) o.low = sideAt(s.low, CurveRole::LowSide, y);
-        if (!s.high.empty()) o.high = sideAt(s.high, CurveRole::HighSide, y);
+        if (!s.low.empty()) o.low = sideNear(s.low, CurveRole::LowSide, y);
+        if (!s.high.empty()) o.high = sideNear(s.high, CurveRole::HighSide, y);
         Ring ring = fitToOutline(offsetHull(c.contour.points, clearanceMm, sectionEdgeMm), o, 1, frontExtent(c.contour.points));
         if (!ring.empty()) rings.push_back({s.arm, std::move(ring), c.contour.points});
       }

@@ -35,8 +35,12 @@ float lengthOf(const std::vector<Point2>& line) {
   return l;
 }
 
-std::vector<Point2> resampled(const std::vector<Point2>& points, float step) {
-  std::vector<Point2> out;
+// Evenly spaced along the stroke, after thinning it to points a quarter step apart: a dense,
+// jittery stroke (a pen digitiser's) would otherwise measure many times its length.
+std::vector<Point2> resampled(const std::vector<Point2>& input, float step) {
+  std::vector<Point2> out, points;
+  for (const Point2& p : input)
+    if (points.empty() || (p - points.back()).norm() >= 0.25f * step) points.push_back(p);
   if (points.empty()) return out;
   out.push_back(points.front());
   float carried = 0;

@@ -11,77 +11,20 @@
 #include <numbers>
 #include <optional>
 
-#include "scanstation/body/semantic_body.hpp"
+#include "fitting_bodies.hpp"
 #include "scanstation/garment/fit.hpp"
 #include "scanstation/garment/length_stroke.hpp"
-#include "scan_fixtures.hpp"
-#include "scanstation/io/mesh_obj.hpp"
-#include "scanstation/rig/rig_toml.hpp"
 #include "scanstation/mesh/mesh_smoothing.hpp"
 #include "scanstation/mesh/mesh_topology.hpp"
 
 namespace scanstation::garment {
 namespace {
 
-struct FittingBody {
-  body::SemanticBody body;
-  BodyLevels levels;
-  std::optional<DressForm> form;
-};
-
-// A shipped body by name, built from its mesh; "scan:NAME" from a scan of it on the quarter-
-// resolution test rig (a scan's body has bridged, irregular sections).
-FittingBody& fittingBody(const std::string& name) {
-  static std::map<std::string, FittingBody> bodies;
-  auto found = bodies.find(name);
-  if (found != bodies.end()) return found->second;
-  FittingBody& b = bodies[name];
-  const bool scanned = name.starts_with("scan:");
-  const std::string bodyName = scanned ? name.substr(5) : name;
-  const TriangleMesh mesh = readObj(std::string(SCANSTATION_SOURCE_DIR "/tests/data/bodies/") + bodyName + "/body.obj").value();
-  if (scanned) {
-    const RigDefinition rig = loadRigToml(SCANSTATION_SOURCE_DIR "/config/rigs/tc2-12-test.toml").value();
-    const auto scene = SynthScene::create(mesh, 700).value();
-    const PointCloud cloud = ScanProcessor(rig).process(test::synthesiseCaptures(rig, scene, {}).value()).value().cloud;
-    b.body = body::buildSemanticBody(*body::cloudSections(cloud).value(), {}).value();
-  } else {
-    b.body = body::buildSemanticBody(*body::meshSections(mesh).value(), {}).value();
-  }
-  b.levels = bodyLevels(body::keyLevelsOf(b.body.segmentation), b.body.measurements).value();
-  b.form.emplace(DressForm::create(b.body.surface, b.levels).value());
-  return b;
-}
+using test::FittingBody;
+using test::fittingBody;
+using test::boundaryLoops;
 
 const GarmentSpec& spec(const std::string& name) { return *findGarment(name).value(); }
-
-// The boundary loops of a mesh, each as its vertices.
-std::vector<std::vector<std::uint32_t>> boundaryLoops(const TriangleMesh& mesh) {
-  std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) ++uses[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}];
-  std::map<std::uint32_t, std::vector<std::uint32_t>> next;
-  for (const auto& [e, n] : uses)
-    if (n == 1) {
-      next[e.first].push_back(e.second);
-      next[e.second].push_back(e.first);
-    }
-  std::vector<std::vector<std::uint32_t>> loops;
-  std::map<std::uint32_t, bool> seen;
-  for (const auto& [start, _] : next) {
-    if (seen[start]) continue;
-    std::vector<std::uint32_t> loop, todo{start};
-    while (!todo.empty()) {
-      const std::uint32_t v = todo.back();
-      todo.pop_back();
-      if (seen[v]) continue;
-      seen[v] = true;
-      loop.push_back(v);
-      for (std::uint32_t w : next[v]) todo.push_back(w);
-    }
-    loops.push_back(loop);
-  }
-  return loops;
-}
 
 std::vector<float> edgeHeights(const GarmentSpec& g, const Parameters& p) {
   if (g.kind == GarmentKind::TShirt || g.kind == GarmentKind::LongSleevedTop) return {p.at("hem"), p.at("sleeve"), p.at("sleeve"), p.at("neckline")};

@@ -25,6 +25,7 @@ namespace scanstation::garment {
 struct SketchGarment {
   Garment garment;                    // its `sketch` holds the outline
   std::vector<std::uint8_t> covered;  // per body vertex: under the garment
+  std::vector<float> openings;        // the heights of its openings: the hem, the top, each sleeve's end
 };
 
 Result<SketchGarment> makeSketchGarment(const DressForm& form, const SketchOutline& outline);
