@@ -31,10 +31,11 @@ add_executable(scanstation_refinement_bench refinement_bench.cpp)
 target_include_directories(scanstation_refinement_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/mesh)
 target_link_libraries(scanstation_refinement_bench PRIVATE scanstation::mesh benchmark::benchmark scanstation_warnings)
 
-# The garment library on a default body: pattern, refinement, penetration.
+# The garment library and sketched garments on a default body: pattern, refinement, penetration.
 add_executable(scanstation_garment_bench garment_bench.cpp)
 target_compile_definitions(scanstation_garment_bench PRIVATE SCANSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(scanstation_garment_bench PRIVATE scanstation::garment scanstation::dressing scanstation::io benchmark::benchmark scanstation_warnings)
+target_link_libraries(scanstation_garment_bench PRIVATE scanstation::garment scanstation::dressing scanstation::io scanstation_drawn_sketches benchmark::benchmark
+  scanstation_warnings)
 
 # scanstationd under load while it processes a scan (the daemon tests' recording by default).
 add_executable(scanstation_daemon_bench daemon_bench.cpp)

@@ -3,13 +3,22 @@
 // penetration pass on the refined garment, and the dressed scene (body + garment) as glb.
 // Targets (issue 5, 2-core reference machine): coarse under 20 ms, refined under 100 ms,
 // penetration under 20 ms, glb export under 50 ms.
+//
+// And each category of sketched garment (issue 6) from a hand-drawn strokes document (JSON text, as
+// the touch screen sends it): to the coarse garment, the preview (under 30 ms); to the refined
+// garment, two Loop levels and the penetration pass (under 250 ms); one control point dragged,
+// the coarse garment rebuilt (under 30 ms: a drag at 30 Hz). The library patterns above are the
+// baseline in the same run.
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <optional>
 
+#include "drawn_sketches.hpp"
 #include "scanstation/body/semantic_body.hpp"
 #include "scanstation/garment/fit.hpp"
+#include "scanstation/garment/sketch_garment.hpp"
 #include "scanstation/io/mesh_obj.hpp"
 #include "scanstation/mesh/loop_subdivision.hpp"
 #include "scanstation/mesh/mesh_smoothing.hpp"
@@ -88,6 +97,52 @@ void sceneGlb(benchmark::State& state) {
   state.counters["glb_mb"] = double(bytes) / 1e6;
 }
 
+constexpr SketchCategory categories[] = {SketchCategory::Coat, SketchCategory::Skirt, SketchCategory::Dress, SketchCategory::Top};
+
+// The category's sketch, drawn by hand round the body, as the JSON the touch screen sends.
+std::string strokesOf(benchmark::State& state) {
+  const SketchCategory c = categories[state.range(0)];
+  state.SetLabel(std::string(categoryName(c)));
+  return sketchToJson(scanstation::test::handDrawn(c, scanstation::test::intendedOutline(c, *Fixture::get().form), 7));
+}
+
+void sketchToCoarse(benchmark::State& state) {
+  const std::string strokes = strokesOf(state);
+  std::size_t triangles = 0;
+  for (auto _ : state) {
+    const SketchOutline outline = recogniseSketch(parseSketch(strokes).value(), *Fixture::get().form).value();
+    triangles = makeSketchGarment(*Fixture::get().form, outline).value().garment.mesh.triangles.size();
+  }
+  state.counters["triangles"] = double(triangles);
+}
+
+void sketchToRefined(benchmark::State& state) {
+  const std::string strokes = strokesOf(state);
+  std::size_t triangles = 0;
+  for (auto _ : state) {
+    const SketchOutline outline = recogniseSketch(parseSketch(strokes).value(), *Fixture::get().form).value();
+    triangles = fitSketch(*Fixture::get().form, outline, 2).value().garment.mesh.triangles.size();
+  }
+  state.counters["triangles"] = double(triangles);
+}
+
+// A drag: the middle control point of the garment's low side, 2 mm further out each frame.
+void controlPointDrag(benchmark::State& state) {
+  SketchOutline outline = recogniseSketch(parseSketch(strokesOf(state)).value(), *Fixture::get().form).value();
+  const auto side = std::ranges::find_if(outline.curves, [](const SketchCurve& c) { return c.segment == SketchSegment::Trunk && c.role == CurveRole::LowSide; });
+  const std::size_t curve = std::size_t(side - outline.curves.begin()), point = side->spline.controls.size() / 2;
+  const body::Point2 start = side->spline.controls[point];
+  int frame = 0;
+  for (auto _ : state) {
+    if (!moveControlPoint(outline, curve, point, start + body::Point2(-2.0f * float(frame++ % 20), 0))) state.SkipWithError("move refused");
+    if (!makeSketchGarment(*Fixture::get().form, outline)) state.SkipWithError("rebuild failed");
+  }
+}
+
+void eachCategory(benchmark::internal::Benchmark* b) {
+  for (std::int64_t c = 0; c < 4; ++c) b->Arg(c);
+}
+
 void eachGarment(benchmark::internal::Benchmark* b) {
   for (std::size_t g = 0; g < garmentLibrary().size(); ++g) b->Arg(std::int64_t(g));
 }
@@ -100,6 +155,9 @@ BENCHMARK(coarsePattern)->Apply(eachGarment)->Unit(benchmark::kMillisecond)->Use
 BENCHMARK(refinedTwoLevels)->Apply(eachGarment)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(penetrationPass)->Apply(eachGarmentAtDensities)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(sceneGlb)->Apply(eachGarmentAtDensities)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(sketchToCoarse)->Apply(eachCategory)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(sketchToRefined)->Apply(eachCategory)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(controlPointDrag)->Apply(eachCategory)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace scanstation::garment

@@ -8,7 +8,10 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <fmt/format.h>
+
 #include "scanstation/common/files.hpp"
+#include "scanstation/garment/garment_files.hpp"
 #include "scanstation/io/cloud_ply.hpp"
 #include "scanstation/io/recording.hpp"
 
@@ -270,6 +273,46 @@ TEST_F(Cli, DressFitsTrousersAndATShirtOverThemAndRefusesBadRequests) {
   expectOneLineFailure(run("dress " + body.string() + " --garment t_shirt --layer-over " + body.string() + " --out " + (root_ / "d7").string()),
                        "dress", "garment.json");
   for (const char* d : {"d1", "d2", "d3", "d4", "d5", "d6", "d7"}) EXPECT_FALSE(fs::exists(root_ / d)) << d;
+}
+
+TEST_F(Cli, SketchMakesAGarmentFromStrokesEditsItsControlPointsAndRefusesBadInput) {
+  const fs::path body = root_ / "sketch-body";
+  ASSERT_EQ(run("body " + (kSource / "tests/data/bodies/mh_male_average/body.obj").string() + " --from-mesh --out " + body.string()).exitCode, 0);
+  const fs::path skirt = root_ / "skirt";
+  const CommandResult made = run("sketch " + body.string() + " --strokes " + (kSource / "tests/data/sketches/skirt.json").string() + " --out " + skirt.string());
+  ASSERT_EQ(made.exitCode, 0) << made.output;
+  EXPECT_NE(made.output.find("sketched_skirt"), std::string::npos) << made.output;
+  for (const char* file : {"garment.ply", "garment.json", "scene.glb", "scene.obj", "scene.mtl"}) EXPECT_TRUE(fs::exists(skirt / file)) << file;
+  const garment::Garment before = garment::readGarment(skirt).value();
+  ASSERT_TRUE(before.sketch.has_value());
+  ASSERT_FALSE(before.sketch->curves.empty());
+
+  // Curve 0's point 2, 30 mm further out to the left.
+  const body::Point2 at = before.sketch->curves[0].spline.controls[2];
+  const fs::path edited = root_ / "skirt-edited";
+  const CommandResult e = run(fmt::format("sketch {} --edit {} --move 0:2={},{} --out {}", body.string(), skirt.string(), at.x() - 30, at.y(), edited.string()));
+  ASSERT_EQ(e.exitCode, 0) << e.output;
+  const garment::Garment after = garment::readGarment(edited).value();
+  EXPECT_NEAR(after.sketch->curves[0].spline.controls[2].x(), at.x() - 30, 0.01f);
+  EXPECT_NEAR(after.sketch->curves[0].spline.controls[3].x(), before.sketch->curves[0].spline.controls[3].x(), 0.01f);
+
+  const std::string strokes = (kSource / "tests/data/malformed/strokes").string();
+  const auto refused = [&](const std::string& arguments, const std::string& needle) {
+    expectOneLineFailure(run("sketch " + body.string() + " " + arguments + " --out " + (root_ / "refused").string()), "sketch", needle);
+    EXPECT_FALSE(fs::exists(root_ / "refused"));
+  };
+  refused("--strokes " + strokes + "/truncated.json", "truncated.json: not valid JSON");
+  refused("--strokes " + strokes + "/nan.json", "nan.json: not valid JSON");
+  refused("--strokes " + strokes + "/wrong_format.json", "is not scanstation-strokes");
+  refused("--strokes " + strokes + "/unknown_category.json", "cape");
+  refused("--strokes " + strokes + "/dot.json", "stroke 0 is a dot");
+  refused("--strokes " + strokes + "/far.json", "passes nowhere near the body");
+  refused("--strokes " + strokes + "/missing.json", "missing.json");
+  refused("--edit " + skirt.string() + " --move 9:0=0,900", "curve 9 does not exist");
+  refused("--edit " + skirt.string() + " --move 0:0=0", "expected CURVE:INDEX=X,Y");
+  const fs::path trousers = root_ / "pattern";
+  ASSERT_EQ(run("dress " + body.string() + " --garment shorts --out " + trousers.string()).exitCode, 0);
+  refused("--edit " + trousers.string() + " --move 0:0=0,900", "not a sketched garment");
 }
 
 TEST_F(Cli, UsageErrorsExitNonZero) {
