@@ -142,7 +142,7 @@ class SketchBuilder {
     g.colour = colour();
     g.mesh = std::move(woven->mesh);
     g.faceParts = std::move(woven->faceParts);
-    for (std::uint32_t level : woven->vertexLevels) g.hanging.push_back(levels[level].y == hangY_);
+    g.hanging.assign(g.mesh.vertices.size(), 0);
     g.sketch = outline_;
     out.covered = coveredVertices();
     out.openings = {bottom_, top_};

@@ -4,15 +4,19 @@
 // feature exactly, each segment the outline covers gets a ring:
 // - the body's section there (the trunk's; below the crotch, the hull of both legs, which a skirt
 //   goes round), its hollows spanned as taut as the tension says (6.4.3); below the level the
-//   garment hangs from (the bust; a skirt's hips) the hull of that level's ring too, since cloth
-//   falls from where it touches;
+//   garment hangs from (the bust; a skirt's waistband) the hull of every level's section above,
+//   down from there, since cloth falls from where it touches (the body only: an edit of the
+//   outline does not move it);
 // - a clearance out from the body, then grown out to the sketched sides: above the flare, as the
 //   silhouette needs, most at the sides and least at the front and back (eq. 6-3, the garment
 //   touching at its hanging points); below it, as a wavefront at constant speed (the skirt's or
 //   coat's flare); then stretched so its front-view extent is the sketch's exactly.
 // Sleeves are rings round the arms, grown out round to their sides, cut clear of the garment's
 // body; the rings are woven into one surface (correspondence triangulation, with the sleeves and
-// body sewn into the shoulders), open only at the neckline, hem and sleeve ends.
+// body sewn into the shoulders), open only at the neckline, hem and sleeve ends. Nothing but
+// those openings is held during smoothing: holding the ring it hangs from, as a library pattern
+// does for its girth, leaves a crease round the garment there, and the grown rings keep their
+// girths anyway.
 
 #include <cstdint>
 #include <vector>
