@@ -66,6 +66,15 @@ float shoulderEdge(const garment::DressForm& form, float y, int side) {
   return edge;
 }
 
+// The top of the body (but its head) over x, in the front view: a shoulder's.
+float shoulderTop(const garment::DressForm& form, float x) {
+  const body::BodySurface& s = form.surface();
+  float top = 0;
+  for (std::size_t v = 0; v < s.mesh.vertices.size(); ++v)
+    if (std::abs(s.mesh.vertices[v].x() - x) < 5 && s.vertexParts[v] != body::BodyPart::Head) top = std::max(top, s.mesh.vertices[v].y());
+  return top;
+}
+
 struct SleeveLines {
   Polyline outer, inner, cuff;
 };
@@ -121,10 +130,21 @@ IntendedOutline intendedOutline(SketchCategory category, const garment::DressFor
   };
   switch (category) {
     case SketchCategory::Skirt: trunk(b.waist + 10, b.crotch - 0.17f * h, 12, 110, hips); break;
-    case SketchCategory::Dress:
+    case SketchCategory::Dress: {
       trunk(b.armpit - 0.025f * h, b.crotch - 0.2f * h, 15, 130, hips);
+      const float top = b.armpit - 0.025f * h;
       o.edges.push_back(across(o.sides[0].front(), o.sides[1].front(), -15));  // a neckline across the bust
+      // A strap over each shoulder: both its edges, from the neckline up to the shoulder's top.
+      for (int s : {-1, 1}) {
+        const float shoulder = std::abs(shoulderEdge(form, b.armpit + 0.05f * h, s));
+        for (float f : {0.45f, 0.62f}) {
+          const float x = float(s) * f * shoulder;
+          o.straps.push_back({});
+          for (float y = top + 5; y < shoulderTop(form, x) - 5; y += stepMm) o.straps.back().emplace_back(x, y);
+        }
+      }
       break;
+    }
     case SketchCategory::Top:
       trunk(b.armpit - 10, hips, 20, 0, 0);
       sleeves(b.armpit - 0.09f * h, 20);
@@ -145,6 +165,7 @@ garment::Sketch handDrawn(SketchCategory category, const IntendedOutline& outlin
   std::vector<Polyline> strokes;
   for (const Polyline& line : outline.sides) strokes.push_back(line);
   for (const Polyline& line : outline.edges) strokes.push_back(line);
+  for (const Polyline& line : outline.straps) strokes.push_back(line);
   if (outline.oneStrokeSide && outline.sides.size() >= 6) {
     // The left sleeve's outer side, its cuff, its inner side back up, the trunk's side down.
     const Polyline& outer = outline.sides[4];

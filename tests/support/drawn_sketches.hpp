@@ -18,6 +18,7 @@ using Polyline = std::vector<body::Point2>;
 struct IntendedOutline {
   std::vector<Polyline> sides;  // the silhouette: the trunk's two sides, each sleeve's two
   std::vector<Polyline> edges;  // hems, necklines, cuffs
+  std::vector<Polyline> straps; // a strapped dress's straps' edges, up over the shoulders
   bool oneStrokeSide = false;   // draw the high-x sleeve and trunk side as one stroke
 };
 

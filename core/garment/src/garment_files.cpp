@@ -58,7 +58,7 @@ Result<SketchOutline> outlineFromJson(const JsonFields& sketch) {
     SketchCurve curve;
     auto segment = enumNamed(*c, "segment", {SketchSegment::Trunk, SketchSegment::LeftArm, SketchSegment::RightArm}, segmentName);
     if (!segment) return fail(segment.error());
-    auto role = enumNamed(*c, "role", {CurveRole::LowSide, CurveRole::HighSide, CurveRole::BottomEdge, CurveRole::TopEdge}, roleName);
+    auto role = enumNamed(*c, "role", {CurveRole::LowSide, CurveRole::HighSide, CurveRole::BottomEdge, CurveRole::TopEdge, CurveRole::Strap}, roleName);
     if (!role) return fail(role.error());
     auto splineTension = c->number("spline_tension");
     if (!splineTension) return fail(splineTension.error());

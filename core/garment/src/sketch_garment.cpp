@@ -6,6 +6,7 @@
 
 #include "scanstation/garment/front_profile.hpp"
 #include "part_weave.hpp"
+#include "strap_sewing.hpp"
 #include "scanstation/garment/curve_evolution.hpp"
 
 namespace scanstation::garment {
@@ -135,6 +136,13 @@ class SketchBuilder {
     }
     auto woven = weaveParts(levels, name());
     if (!woven) return fail(woven.error());
+    const std::vector<Strap> straps = strapsDrawn();
+    if (!straps.empty()) {
+      std::vector<std::uint32_t> topRing;
+      for (std::uint32_t v = 0; v < woven->vertexLevels.size(); ++v)
+        if (woven->vertexLevels[v] + 1 == levels.size()) topRing.push_back(v);
+      if (Status s = sewStraps(*woven, topRing, top_, straps, form_, clearanceMm); !s) return fail(s.error());
+    }
     SketchGarment out;
     Garment& g = out.garment;
     g.name = name();
@@ -145,8 +153,9 @@ class SketchBuilder {
     g.hanging.assign(g.mesh.vertices.size(), 0);
     g.sketch = outline_;
     out.covered = coveredVertices();
-    out.openings = {bottom_, top_};
-    for (const Sleeve& s : sleeves_) out.openings.push_back(s.end);
+    out.hem = bottom_, out.top = top_;
+    for (const Sleeve& s : sleeves_) out.sleeveEnds.push_back(s.end);
+    out.straps = straps.size();
     return out;
   }
 
@@ -189,6 +198,29 @@ class SketchBuilder {
       s.end = std::clamp(s.end, b_.wrist, armpitOf(arm) - 0.02f * b_.stature);
       sleeves_.push_back(std::move(s));
     }
+  }
+
+  // Each shoulder's strap, between its drawn edges (one edge drawn: a strap 30 mm wide about it);
+  // only on a garment without sleeves.
+  std::vector<Strap> strapsDrawn() const {
+    std::vector<Strap> out;
+    if (!sleeves_.empty()) return out;
+    for (int side : {-1, 1}) {
+      float lo = 1e30f, hi = -1e30f;
+      for (std::size_t i = 0; i < outline_.curves.size(); ++i) {
+        if (outline_.curves[i].role != CurveRole::Strap) continue;
+        const std::vector<Point2>& line = sampled_[i];
+        float mean = 0;
+        for (const Point2& p : line) mean += p.x() / float(line.size());
+        if ((mean < 0) != (side < 0)) continue;
+        for (const Point2& p : line)
+          if (p.y() > top_) lo = std::min(lo, p.x()), hi = std::max(hi, p.x());
+      }
+      if (lo > hi) continue;
+      if (hi - lo < 20) lo = 0.5f * (lo + hi) - 15, hi = lo + 30;
+      out.push_back({lo, hi});
+    }
+    return out;
   }
 
   float armpitOf(BodyPart arm) const { return b_.armpits[arm == BodyPart::LeftArm ? body::Left : body::Right]; }

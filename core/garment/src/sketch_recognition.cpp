@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <map>
 #include <numbers>
+#include <ranges>
 
 #include "scanstation/garment/front_profile.hpp"
 #include "scanstation/garment/sketch_outline.hpp"
@@ -111,7 +112,6 @@ float insideFraction(const FrontProfile& body, SketchSegment segment, const std:
 
 struct Group {
   std::vector<const Piece*> pieces;
-  bool inner = false;
 };
 
 // The pieces of one side (x along y) or one edge (y along x) as one sequence of points: on a grid
@@ -166,9 +166,15 @@ class Recogniser {
     for (auto& [segment, piece] : edges_) {
       const float y = meanY(piece->points);
       const CurveRole role = segment == SketchSegment::Trunk && y > 0.5f * (sidesLow + sidesHigh) ? CurveRole::TopEdge : CurveRole::BottomEdge;
-      Group& g = groups_[{segment, role}];
-      g.pieces.push_back(piece);
-      g.inner = true;
+      groups_[{segment, role}].pieces.push_back(piece);
+    }
+    separateStraps();
+    std::ranges::sort(straps_, {}, [](const Piece* p) { return p->points.front().x() + p->points.back().x(); });  // left to right, however drawn
+    for (const Piece* strap : straps_) {
+      std::vector<Point2> up = strap->points;  // from the top edge up, however drawn
+      if (up.front().y() > up.back().y()) std::ranges::reverse(up);
+      if (auto spline = fitCardinalSpline(up, controlSpacingMm))
+        outline.curves.push_back({SketchSegment::Trunk, CurveRole::Strap, true, std::move(*spline)});
     }
     for (const auto& [key, group] : groups_) {
       const bool side = key.second == CurveRole::LowSide || key.second == CurveRole::HighSide;
@@ -177,7 +183,9 @@ class Recogniser {
         notes_->push_back(fmt::format("the {} {} is too short to fit a curve to, and is left out", segmentName(key.first), roleName(key.second)));
         continue;
       }
-      outline.curves.push_back({key.first, key.second, group.inner, std::move(*spline)});
+      // Edges cross the body by what they are; a side lies on it when most of a piece of it does.
+      const bool inner = !side || std::ranges::any_of(group.pieces, [&](const Piece* p) { return insideFraction(body_, key.first, p->points) > 0.5f; });
+      outline.curves.push_back({key.first, key.second, inner, std::move(*spline)});
     }
     return outline;
   }
@@ -247,7 +255,28 @@ class Recogniser {
     for (const Point2& p : piece.points) offset += p.x() - body_.axisX(*best, p.y());
     Group& g = groups_[{*best, offset < 0 ? CurveRole::LowSide : CurveRole::HighSide}];
     g.pieces.push_back(&piece);
-    g.inner = g.inner || insideFraction(body_, *best, piece.points) > 0.5f;
+  }
+
+  // Without sleeves, trunk sides drawn on the body from the top edge up are a strap's edges.
+  void separateStraps() {
+    if (groups_.contains({SketchSegment::LeftArm, CurveRole::LowSide}) || groups_.contains({SketchSegment::LeftArm, CurveRole::HighSide}) ||
+        groups_.contains({SketchSegment::RightArm, CurveRole::LowSide}) || groups_.contains({SketchSegment::RightArm, CurveRole::HighSide}))
+      return;
+    const auto top = groups_.find({SketchSegment::Trunk, CurveRole::TopEdge});
+    if (top == groups_.end()) return;
+    float topY = 0;
+    for (const Piece* p : top->second.pieces) topY += meanY(p->points) / float(top->second.pieces.size());
+    for (CurveRole role : {CurveRole::LowSide, CurveRole::HighSide}) {
+      auto side = groups_.find({SketchSegment::Trunk, role});
+      if (side == groups_.end()) continue;
+      std::erase_if(side->second.pieces, [&](const Piece* p) {
+        const float lowest = std::ranges::min(p->points | std::views::transform([](const Point2& q) { return q.y(); }));
+        if (lowest < topY - 30 || insideFraction(body_, SketchSegment::Trunk, p->points) <= 0.5f) return false;
+        straps_.push_back(p);
+        return true;
+      });
+      if (side->second.pieces.empty()) groups_.erase(side);
+    }
   }
 
   // A trunk side drawn over the shoulder, above the armpit, where that side has a sleeve, is the
@@ -275,6 +304,7 @@ class Recogniser {
   std::vector<Piece> pieces_;
   std::map<std::pair<SketchSegment, CurveRole>, Group> groups_;
   std::vector<std::pair<SketchSegment, const Piece*>> edges_;
+  std::vector<const Piece*> straps_;
 };
 
 }  // namespace
@@ -294,6 +324,7 @@ std::string_view roleName(CurveRole role) {
     case CurveRole::HighSide: return "high_side";
     case CurveRole::BottomEdge: return "bottom_edge";
     case CurveRole::TopEdge: return "top_edge";
+    case CurveRole::Strap: return "strap";
   }
   return "?";
 }

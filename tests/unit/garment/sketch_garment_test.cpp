@@ -63,8 +63,8 @@ TEST_P(SketchedGarmentOnBody, SilhouetteFollowsTheSketchedSides) {
   const SketchOutline outline = outlineOf(b, GetParam().category);
   const SketchGarment coarse = makeSketchGarment(*b.form, outline).value();
   const FittedGarment fitted = fitSketch(*b.form, outline).value();
-  const float bottom = coarse.openings[0], top = coarse.openings[1];
-  const bool sleeved = coarse.openings.size() > 2;
+  const float bottom = coarse.hem, top = coarse.top;
+  const bool sleeved = !coarse.sleeveEnds.empty();
   float sum = 0, worst = 0;
   std::size_t count = 0;
   for (const SketchCurve& c : outline.curves) {
@@ -73,7 +73,7 @@ TEST_P(SketchedGarmentOnBody, SilhouetteFollowsTheSketchedSides) {
     const bool arm = c.segment != SketchSegment::Trunk;
     const BodyPart part = c.segment == SketchSegment::LeftArm ? BodyPart::LeftArm : c.segment == SketchSegment::RightArm ? BodyPart::RightArm : BodyPart::Torso;
     const float armpit = c.segment == SketchSegment::LeftArm ? b.levels.armpits[body::Left] : b.levels.armpits[body::Right];
-    const float end = arm ? coarse.openings[2 + (c.segment == SketchSegment::RightArm && coarse.openings.size() > 3 ? 1 : 0)] : bottom;
+    const float end = arm ? std::ranges::max(coarse.sleeveEnds) : bottom;
     const bool outer = (c.segment == SketchSegment::LeftArm && c.role == CurveRole::HighSide) || (c.segment == SketchSegment::RightArm && c.role == CurveRole::LowSide);
     // Along the part, 25 mm clear of the openings, of the curve's own ends (where the stroke
     // turned into the next) and of the armpit, where sleeve and body are sewn; an arm's outer side
@@ -112,16 +112,24 @@ TEST_P(SketchedGarmentOnBody, IsOneManifoldSurfaceOpenOnlyAtItsOpeningsAtTheirHe
   EXPECT_EQ(report.inconsistentEdges, 0u) << report.describe();
   EXPECT_EQ(report.degenerateFaces, 0u) << report.describe();
   EXPECT_EQ(report.components, 1u) << report.describe();
-  std::vector<float> expected = coarse.openings;
+  // Each level opening at its height; a strapped garment's top is a neckline and two armholes.
+  std::vector<float> expected{coarse.hem};
+  if (coarse.straps == 0) expected.push_back(coarse.top);
+  expected.insert(expected.end(), coarse.sleeveEnds.begin(), coarse.sleeveEnds.end());
   const auto loops = test::boundaryLoops(fitted.garment.mesh);
-  ASSERT_EQ(loops.size(), expected.size());
+  ASSERT_EQ(loops.size(), expected.size() + (coarse.straps > 0 ? 3 : 0));
+  std::size_t unlevel = 0;
   for (const auto& loop : loops) {
     const float y = fitted.garment.mesh.vertices[loop.front()].y();
-    for (std::uint32_t v : loop) EXPECT_NEAR(fitted.garment.mesh.vertices[v].y(), y, 0.01f);
+    if (std::ranges::any_of(loop, [&](std::uint32_t v) { return std::abs(fitted.garment.mesh.vertices[v].y() - y) > 0.01f; })) {
+      ++unlevel;
+      continue;
+    }
     const auto match = std::ranges::find_if(expected, [&](float e) { return std::abs(e - y) < 0.01f; });
     ASSERT_NE(match, expected.end()) << "an opening at " << y << " mm is at no edge's height";
     expected.erase(match);
   }
+  EXPECT_EQ(unlevel, coarse.straps > 0 ? 3u : 0u);
 }
 
 TEST_P(SketchedGarmentOnBody, NothingOfItIsInsideTheBodyAndNothingOfTheBodyPokesThrough) {
@@ -170,7 +178,7 @@ TEST(SketchedSkirt, FlaresAllRoundBelowTheHipsAsDrawn) {
   const SketchOutline outline = outlineOf(b, SketchCategory::Skirt);
   const SketchGarment coarse = makeSketchGarment(*b.form, outline).value();
   const FittedGarment fitted = fitSketch(*b.form, outline).value();
-  const float hips = b.levels.crotch + 0.05f * b.levels.stature, nearHem = coarse.openings[0] + 30;
+  const float hips = b.levels.crotch + 0.05f * b.levels.stature, nearHem = coarse.hem + 30;
   const auto [hipWidth, hipDepth] = widthAndDepth(fitted.garment.mesh, hips);
   const auto [hemWidth, hemDepth] = widthAndDepth(fitted.garment.mesh, nearHem);
   // The sketch flares 110 mm each side by the hem: wider as drawn, and deeper as well, as cloth
@@ -240,12 +248,14 @@ TEST(SketchRecognition, FindsEachCategorysSidesEdgesAndSleeves) {
     EXPECT_TRUE(has(o, SketchSegment::Trunk, CurveRole::HighSide));
     EXPECT_TRUE(has(o, SketchSegment::Trunk, CurveRole::BottomEdge));
     EXPECT_EQ(has(o, SketchSegment::Trunk, CurveRole::TopEdge), category == SketchCategory::Dress);
+    // The dress's straps: both edges of each.
+    EXPECT_EQ(std::ranges::count_if(o.curves, [](const SketchCurve& c) { return c.role == CurveRole::Strap; }), category == SketchCategory::Dress ? 4 : 0);
     const bool sleeved = category == SketchCategory::Coat || category == SketchCategory::Top;
     for (SketchSegment arm : {SketchSegment::LeftArm, SketchSegment::RightArm})
       for (CurveRole r : {CurveRole::LowSide, CurveRole::HighSide, CurveRole::BottomEdge}) EXPECT_EQ(has(o, arm, r), sleeved) << segmentName(arm) << " " << roleName(r);
     for (const SketchCurve& c : o.curves) {
-      // Outer sides stand away from the body; edges cross it.
-      const bool edge = c.role == CurveRole::BottomEdge || c.role == CurveRole::TopEdge;
+      // Outer sides stand away from the body; edges cross it, straps lie on it.
+      const bool edge = c.role == CurveRole::BottomEdge || c.role == CurveRole::TopEdge || c.role == CurveRole::Strap;
       EXPECT_EQ(c.inner, edge) << segmentName(c.segment) << " " << roleName(c.role);
       // Control points evenly spaced.
       for (std::size_t i = 1; i < c.spline.controls.size(); ++i)
@@ -266,7 +276,7 @@ TEST(SketchRecognition, StrokesInAnyOrderAndDirectionGiveTheSameOutline) {
     ASSERT_EQ(a.curves[i].role, c.curves[i].role);
     ASSERT_EQ(a.curves[i].spline.controls.size(), c.curves[i].spline.controls.size());
     for (std::size_t k = 0; k < a.curves[i].spline.controls.size(); ++k)
-      EXPECT_LT((a.curves[i].spline.controls[k] - c.curves[i].spline.controls[k]).norm(), 1.0f) << "curve " << i << " point " << k;
+      EXPECT_LT((a.curves[i].spline.controls[k] - c.curves[i].spline.controls[k]).norm(), 2.0f) << "curve " << i << " point " << k;  // resampled from the other end
   }
 }
 

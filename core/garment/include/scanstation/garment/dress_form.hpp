@@ -36,6 +36,8 @@ class DressForm {
   const MeshDistanceQuery& distance() const { return distance_; }
   // The surface's exact contours at height y, each with the part most of its faces there have.
   std::vector<PartContour> sectionAt(float y) const;
+  // The surface's contours in any plane (a strap's, front to back over a shoulder).
+  std::vector<body::Contour> sectionThrough(const body::SectionPlane& plane) const { return sections_->section(plane); }
 
  private:
   DressForm(const body::BodySurface& surface, std::unique_ptr<body::SurfaceSections> sections, MeshDistanceQuery distance,

@@ -13,7 +13,8 @@
 //   coat's flare); then stretched so its front-view extent is the sketch's exactly.
 // Sleeves are rings round the arms, grown out round to their sides, cut clear of the garment's
 // body; the rings are woven into one surface (correspondence triangulation, with the sleeves and
-// body sewn into the shoulders), open only at the neckline, hem and sleeve ends. Nothing but
+// body sewn into the shoulders), open only at the neckline, hem and sleeve ends. A sleeveless
+// garment's straps are sewn onto its top edge (strap_sewing). Nothing but
 // those openings is held during smoothing: holding the ring it hangs from, as a library pattern
 // does for its girth, leaves a crease round the garment there, and the grown rings keep their
 // girths anyway.
@@ -29,7 +30,9 @@ namespace scanstation::garment {
 struct SketchGarment {
   Garment garment;                    // its `sketch` holds the outline
   std::vector<std::uint8_t> covered;  // per body vertex: under the garment
-  std::vector<float> openings;        // the heights of its openings: the hem, the top, each sleeve's end
+  float hem = 0, top = 0;             // the heights of its edges
+  std::vector<float> sleeveEnds;      // and of each sleeve's end
+  std::size_t straps = 0;             // sewn onto the top edge, which is then a neckline and two armholes, not level
 };
 
 Result<SketchGarment> makeSketchGarment(const DressForm& form, const SketchOutline& outline);

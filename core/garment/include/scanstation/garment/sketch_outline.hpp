@@ -5,7 +5,9 @@
 // side of it (running up and down) or an edge across it (a hem, a neckline, a cuff). The pieces of
 // one side, or one edge, are grouped and fitted together by one Cardinal spline, whatever order
 // they were drawn in and with gaps between them. A curve is inner when it lies on the body in the
-// front view (a neckline, a tight side), outer when it stands away from it (a flare).
+// front view (a neckline, a tight side, a strap), outer when it stands away from it (a flare).
+// Lines drawn on the body up from a sleeveless garment's top edge are its straps' edges, each its
+// own curve.
 //
 // Editing a control point (6.7) changes the outline; the garment is built again from it.
 
@@ -28,6 +30,7 @@ enum class CurveRole : std::uint8_t {
   HighSide,    // toward +x
   BottomEdge,  // a hem or a cuff; y as a function of x
   TopEdge,     // a neckline or a waistband
+  Strap,       // one edge of a shoulder strap, drawn up over the shoulder from a sleeveless top edge
 };
 std::string_view roleName(CurveRole role);
 
