@@ -1,7 +1,9 @@
 #include "scanstation/server/garment_service.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
+#include <fmt/format.h>
 
 #include "scanstation/common/files.hpp"
 #include "scanstation/common/logging.hpp"
@@ -19,6 +21,10 @@ constexpr std::size_t kGarmentIdBytes = 8;
 // Dress forms kept at once: the kiosk's scan and a few an operator looks at. Each holds a body
 // surface with its distance field (tens of megabytes).
 constexpr std::size_t kKeptDressings = 4;
+// A sketched garment's levels of subdivision unless the client asks for others: smooth enough
+// for the kiosk's view, quick enough for a drag.
+constexpr float kDefaultSketchDensity = 2;
+constexpr float kMaxSketchDensity = 3;
 
 const char* kindName(garment::ParameterKind kind) {
   switch (kind) {
@@ -44,6 +50,37 @@ garment::Parameters parametersFromRow(const GarmentRow& row) {
   return out;
 }
 
+double rounded(float v, double unit) { return std::round(double(v) / unit) * unit; }
+
+// What the touch UI draws of a sketched garment: each fitted spline with its control points. To
+// the precision garment.json keeps (0.01 mm, a tension's 0.001), so that the outline shown is the
+// one a restart reads back and edits.
+nlohmann::json outlineToJson(const garment::SketchOutline& outline) {
+  nlohmann::json curves = nlohmann::json::array();
+  for (const garment::SketchCurve& c : outline.curves) {
+    nlohmann::json controls = nlohmann::json::array();
+    for (const body::Point2& p : c.spline.controls) controls.push_back({rounded(p.x(), 0.01), rounded(p.y(), 0.01)});
+    curves.push_back({{"segment", garment::segmentName(c.segment)},
+                      {"role", garment::roleName(c.role)},
+                      {"inner", c.inner},
+                      {"controls", controls}});
+  }
+  return {{"category", garment::categoryName(outline.category)},
+          {"tension", rounded(outline.tension, 0.001)},
+          {"curves", curves},
+          {"notes", outline.notes}};
+}
+
+Status checkTension(float tension) {
+  if (tension >= 0 && tension <= 1) return {};
+  return fail(ErrorCode::InvalidInput, "tension: must be from 0 to 1 (how taut the garment spans the body's hollows)");
+}
+
+Status checkDensity(float density) {
+  if (density >= 0 && density <= kMaxSketchDensity && density == std::floor(density)) return {};
+  return fail(ErrorCode::InvalidInput, "density: must be a whole number from 0 to 3 (levels of subdivision)");
+}
+
 }  // namespace
 
 struct GarmentService::Dressing {
@@ -53,14 +90,16 @@ struct GarmentService::Dressing {
 };
 
 nlohmann::json garmentToJson(const GarmentRow& g) {
-  return {{"id", g.id},
-          {"scan", g.scanId},
-          {"pattern", g.pattern},
-          {"params", nlohmann::json::parse(g.parameters, nullptr, false)},
-          {"over", g.over.empty() ? nlohmann::json(nullptr) : nlohmann::json(g.over)},
-          {"revision", g.revision},
-          {"created_at", rfc3339(g.createdAtMs)},
-          {"updated_at", rfc3339(g.updatedAtMs)}};
+  nlohmann::json out{{"id", g.id},
+                     {"scan", g.scanId},
+                     {"pattern", g.pattern},
+                     {"params", nlohmann::json::parse(g.parameters, nullptr, false)},
+                     {"over", g.over.empty() ? nlohmann::json(nullptr) : nlohmann::json(g.over)},
+                     {"revision", g.revision},
+                     {"created_at", rfc3339(g.createdAtMs)},
+                     {"updated_at", rfc3339(g.updatedAtMs)}};
+  if (g.sketched()) out["sketch"] = nlohmann::json::parse(g.sketch, nullptr, false);
+  return out;
 }
 
 GarmentService::GarmentService(Store& store, EventBus& events) : store_(store), events_(events) {}
@@ -101,36 +140,82 @@ Result<const garment::Garment*> GarmentService::fitted(Dressing& dressing, const
   return &(dressing.garments[row.id] = std::move(*read));
 }
 
-Result<garment::Parameters> GarmentService::parametersOf(const Dressing& dressing, const garment::GarmentSpec& spec,
-                                                         garment::Parameters base, const GarmentRequest& request) const {
+Result<GarmentService::Cut> GarmentService::patternCut(const Dressing& dressing, const GarmentRow& row, garment::Parameters base,
+                                                      const GarmentRequest& request) const {
+  if (request.sketch || !request.moves.empty() || request.tension || request.density)
+    return fail(ErrorCode::Unsupported,
+                "a " + row.pattern + " from the library takes params and strokes; moves, tension and density are a sketched garment's");
+  auto spec = garment::findGarment(row.pattern);
+  if (!spec) return fail(spec.error().context("pattern"));
   for (const auto& [name, value] : request.parameters) base[name] = value;
   for (const auto& [edge, stroke] : request.strokes) {
-    auto height = edgeFromStroke(spec, *dressing.form, edge, stroke);
+    auto height = edgeFromStroke(**spec, *dressing.form, edge, stroke);
     if (!height) return fail(height.error().context("strokes." + edge));
     base[edge] = *height;
   }
-  return garment::resolveParameters(spec, dressing.form->levels(), base);
+  auto parameters = garment::resolveParameters(**spec, dressing.form->levels(), base);
+  if (!parameters) return fail(parameters.error());
+  return Cut{*spec, std::move(*parameters), std::nullopt};
 }
 
-Status GarmentService::fitAndStore(Dressing& dressing, GarmentRow& row, const garment::Parameters& parameters, bool isNew) {
-  auto spec = garment::findGarment(row.pattern);
-  if (!spec) return fail(spec.error());
-  const garment::Garment* under = nullptr;
-  if (!row.over.empty()) {
-    auto overRow = store_.findGarment(row.scanId, row.over);
-    if (!overRow) return fail(overRow.error());
-    if (!*overRow) return fail(ErrorCode::InvalidInput, "over: scan " + row.scanId + " has no garment " + row.over);
-    auto beneath = fitted(dressing, **overRow);
-    if (!beneath) return fail(beneath.error());
-    under = *beneath;
+Result<GarmentService::Cut> GarmentService::sketchCut(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request) {
+  if (!request.parameters.empty() || !request.strokes.empty())
+    return fail(ErrorCode::Unsupported,
+                "a sketched garment takes moves of its control points, tension and density; params and strokes are a library pattern's");
+  garment::SketchOutline outline;
+  if (request.sketch) {
+    auto recognised = garment::recogniseSketch(*request.sketch, *dressing.form);
+    if (!recognised) return fail(recognised.error().context("strokes"));
+    outline = std::move(*recognised);
+  } else {
+    // The outline it was last fitted from, which its garment.json keeps across restarts.
+    auto stored = fitted(dressing, row);
+    if (!stored) return fail(stored.error());
+    if (!(*stored)->sketch) return fail(ErrorCode::Corrupt, "garment " + row.id + ": its garment.json has no sketch outline");
+    outline = *(*stored)->sketch;
   }
-  auto fit = garment::fitGarment(*dressing.form, **spec, parameters, under);
-  if (!fit) return fail(fit.error().context(row.pattern));
+  for (std::size_t i = 0; i < request.moves.size(); ++i) {
+    const ControlMove& m = request.moves[i];
+    if (Status s = garment::moveControlPoint(outline, m.curve, m.point, m.to); !s) return fail(s.error().context(fmt::format("moves[{}]", i)));
+  }
+  if (request.tension) {
+    if (Status s = checkTension(*request.tension); !s) return fail(s.error());
+    outline.tension = *request.tension;
+  }
+  const garment::Parameters stored = parametersFromRow(row);
+  const auto kept = stored.find("density");
+  const float density = request.density.value_or(kept == stored.end() ? kDefaultSketchDensity : kept->second);
+  if (Status s = checkDensity(density); !s) return fail(s.error());
+  garment::Parameters parameters{{"tension", outline.tension}, {"density", density}};
+  return Cut{nullptr, std::move(parameters), std::move(outline)};
+}
+
+Result<GarmentService::Cut> GarmentService::cutOf(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request) {
+  if (row.sketched()) return sketchCut(dressing, row, request);
+  return patternCut(dressing, row, parametersFromRow(row), request);
+}
+
+Result<const garment::Garment*> GarmentService::underOf(Dressing& dressing, const GarmentRow& row) {
+  if (row.over.empty()) return nullptr;
+  auto overRow = store_.findGarment(row.scanId, row.over);
+  if (!overRow) return fail(overRow.error());
+  if (!*overRow) return fail(ErrorCode::InvalidInput, "over: scan " + row.scanId + " has no garment " + row.over);
+  return fitted(dressing, **overRow);
+}
+
+Status GarmentService::fitAndStore(Dressing& dressing, GarmentRow& row, const Cut& cut, bool isNew) {
+  auto under = underOf(dressing, row);
+  if (!under) return fail(under.error());
+  auto fit = cut.outline ? garment::fitSketch(*dressing.form, *cut.outline, int(cut.parameters.at("density")), *under)
+                         : garment::fitGarment(*dressing.form, *cut.spec, cut.parameters, *under);
+  if (!fit) return fail(fit.error().context(cut.outline ? "sketch" : row.pattern));
   auto glb = sceneToGlb({{garmentSceneMesh(fit->garment)}});
   if (!glb) return fail(glb.error());
 
   GarmentRow next = row;
-  next.parameters = parametersToJson(parameters).dump();
+  next.pattern = fit->garment.name;  // a sketched garment's is its category's ("sketched_skirt")
+  next.parameters = parametersToJson(cut.parameters).dump();
+  next.sketch = cut.outline ? outlineToJson(*cut.outline).dump() : "";
   next.updatedAtMs = unixMillisecondsNow();
   if (!isNew) ++next.revision;
   const fs::path folder = store_.garmentFolder(next);
@@ -182,12 +267,10 @@ Result<GarmentRow> GarmentService::create(const std::string& scanId, const Garme
   std::lock_guard lock(mutex_);
   auto d = dressing(scanId);
   if (!d) return fail(d.error());
-  auto spec = garment::findGarment(request.pattern);
-  if (!spec) return fail(spec.error().context("pattern"));
-  auto parameters = parametersOf(**d, **spec, {}, request);
-  if (!parameters) return fail(parameters.error());
-  GarmentRow row{randomHex(kGarmentIdBytes), scanId, request.pattern, "{}", request.over, 1, unixMillisecondsNow(), 0};
-  if (Status s = fitAndStore(**d, row, *parameters, true); !s) return fail(s.error());
+  GarmentRow row{randomHex(kGarmentIdBytes), scanId, request.pattern, "{}", request.over, 1, unixMillisecondsNow(), 0, ""};
+  auto cut = request.sketch ? sketchCut(**d, row, request) : patternCut(**d, row, {}, request);
+  if (!cut) return fail(cut.error());
+  if (Status s = fitAndStore(**d, row, *cut, true); !s) return fail(s.error());
   return row;
 }
 
@@ -203,11 +286,9 @@ Result<std::vector<GarmentRow>> GarmentService::update(const std::string& scanId
     return fail(ErrorCode::InvalidInput, "pattern: garment " + id + " is a " + changed.pattern + "; a new pattern is a new garment");
   if (!request.over.empty() && request.over != changed.over)
     return fail(ErrorCode::InvalidInput, "over: a garment's layer is set when it is made");
-  auto spec = garment::findGarment(changed.pattern);
-  if (!spec) return fail(spec.error());
-  auto parameters = parametersOf(**d, **spec, parametersFromRow(changed), request);
-  if (!parameters) return fail(parameters.error());
-  if (Status s = fitAndStore(**d, changed, *parameters, false); !s) return fail(s.error());
+  auto cut = cutOf(**d, changed, request);
+  if (!cut) return fail(cut.error());
+  if (Status s = fitAndStore(**d, changed, *cut, false); !s) return fail(s.error());
 
   // Up the layers: every garment worn over a refitted one is fitted again over it.
   std::vector<GarmentRow> refitted{changed};
@@ -216,7 +297,9 @@ Result<std::vector<GarmentRow>> GarmentService::update(const std::string& scanId
   for (std::deque<std::string> beneath{id}; !beneath.empty(); beneath.pop_front())
     for (GarmentRow& above : *all)
       if (above.over == beneath.front()) {
-        if (Status s = fitAndStore(**d, above, parametersFromRow(above), false); !s)
+        auto aboveCut = cutOf(**d, above, {});
+        if (!aboveCut) return fail(aboveCut.error().context("garment " + above.id));
+        if (Status s = fitAndStore(**d, above, *aboveCut, false); !s)
           return fail(s.error().context("garment " + above.id + ", worn over " + beneath.front()));
         refitted.push_back(above);
         beneath.push_back(above.id);

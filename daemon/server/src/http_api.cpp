@@ -79,9 +79,18 @@ HttpError statusError(int status, const Request& req) {
 
 // A garment request the library refuses (an unknown pattern or parameter, a value out of range,
 // a stroke that misses the body) is well-formed but cannot be made: 422, with what was wrong.
+// A change of the other kind of garment's (moves of a pattern garment, params of a sketched one)
+// is a request that does not fit the garment at all: 400.
 HttpError garmentError(const Error& error) {
   if (error.code == ErrorCode::InvalidInput) return {422, "invalid_garment", error.message};
+  if (error.code == ErrorCode::Unsupported) return {400, "bad_request", error.message};
   return httpError(error);
+}
+
+// [x, y], or nothing when it is not a pair of numbers (the caller says where it was).
+std::optional<body::Point2> pointFromJson(const nlohmann::json& p) {
+  if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) return std::nullopt;
+  return body::Point2(p[0].get<float>(), p[1].get<float>());
 }
 
 Result<std::vector<body::Point2>> strokeFromJson(const std::string& edge, const nlohmann::json& points) {
@@ -89,18 +98,55 @@ Result<std::vector<body::Point2>> strokeFromJson(const std::string& edge, const 
   if (!points.is_array() || points.empty()) return fail(ErrorCode::InvalidInput, what);
   std::vector<body::Point2> stroke;
   for (const nlohmann::json& p : points) {
-    if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) return fail(ErrorCode::InvalidInput, what);
-    stroke.emplace_back(p[0].get<float>(), p[1].get<float>());
+    auto point = pointFromJson(p);
+    if (!point) return fail(ErrorCode::InvalidInput, what);
+    stroke.push_back(*point);
   }
   return stroke;
 }
 
-// {"pattern": NAME, "params": {NAME: NUMBER}, "strokes": {EDGE: [[x, y], ...]}, "over": GID}, each
-// field optional here (the handler says which it needs); a malformed one is a 400.
-Result<GarmentRequest> garmentRequestFromJson(const std::string& text) {
+// A strokes document ("scanstation-strokes"), checked by the garment core, which names where in it a fault is.
+Result<garment::Sketch> sketchFromJson(const nlohmann::json& document) {
+  if (!document.is_object())
+    return fail(ErrorCode::InvalidInput, "strokes: must be a strokes document {\"format\": \"scanstation-strokes\", \"version\": 1, ...}");
+  auto sketch = garment::parseSketch(document.dump());
+  // Whatever the core calls it (an unknown version is Unsupported), a document it refuses is a malformed request.
+  if (!sketch) return fail(ErrorCode::InvalidInput, "strokes: " + sketch.error().message);
+  return sketch;
+}
+
+// [{"curve": I, "point": K, "to": [x, y]}, ...]
+Result<std::vector<ControlMove>> movesFromJson(const nlohmann::json& moves) {
+  const std::string what = "must be a list of {\"curve\": INDEX, \"point\": INDEX, \"to\": [x, y]}";
+  if (!moves.is_array()) return fail(ErrorCode::InvalidInput, "moves: " + what);
+  std::vector<ControlMove> out;
+  for (std::size_t i = 0; i < moves.size(); ++i) {
+    const nlohmann::json& m = moves[i];
+    const std::string where = "moves[" + std::to_string(i) + "]: ";
+    if (!m.is_object() || m.size() != 3 || !m.contains("curve") || !m.contains("point") || !m.contains("to"))
+      return fail(ErrorCode::InvalidInput, where + what);
+    if (!m["curve"].is_number_unsigned() || !m["point"].is_number_unsigned())
+      return fail(ErrorCode::InvalidInput, where + "curve and point must be indices (whole numbers from 0)");
+    auto to = pointFromJson(m["to"]);
+    if (!to) return fail(ErrorCode::InvalidInput, where + "to: must be a point [x, y] (front view, mm)");
+    out.push_back({m["curve"].get<std::size_t>(), m["point"].get<std::size_t>(), *to});
+  }
+  return out;
+}
+
+// Which garments a request's body may describe: a new one of either kind (where "strokes" without
+// a pattern is a sketch's strokes document), or a change of an existing one (where it is length strokes).
+enum class GarmentBody { New, Change };
+
+// {"pattern": NAME, "params": {NAME: NUMBER}, "strokes": {EDGE: [[x, y], ...]}, "over": GID} for a
+// pattern garment; {"strokes": DOCUMENT, "moves": [...], "tension": T, "density": D, "over": GID}
+// for a sketched one. Each field optional here (the handler and the service say which they need);
+// a malformed one is a 400.
+Result<GarmentRequest> garmentRequestFromJson(const std::string& text, GarmentBody kind) {
   const nlohmann::json body = nlohmann::json::parse(text, nullptr, false);
   if (body.is_discarded() || !body.is_object())
-    return fail(ErrorCode::InvalidInput, "the body must be a JSON object: {\"pattern\": NAME, \"params\": {...}}");
+    return fail(ErrorCode::InvalidInput, "the body must be a JSON object: {\"pattern\": NAME, \"params\": {...}} or {\"strokes\": {...}}");
+  const bool sketchDocument = kind == GarmentBody::New && !body.contains("pattern");
   GarmentRequest request;
   for (const auto& [key, value] : body.items()) {
     if (key == "pattern" || key == "over") {
@@ -112,6 +158,10 @@ Result<GarmentRequest> garmentRequestFromJson(const std::string& text) {
         if (!number.is_number()) return fail(ErrorCode::InvalidInput, "params." + name + ": must be a number");
         request.parameters[name] = number.get<float>();
       }
+    } else if (key == "strokes" && sketchDocument) {
+      auto sketch = sketchFromJson(value);
+      if (!sketch) return fail(sketch.error());
+      request.sketch = std::move(*sketch);
     } else if (key == "strokes") {
       if (!value.is_object()) return fail(ErrorCode::InvalidInput, "strokes: must be an object, edge -> points");
       for (const auto& [edge, points] : value.items()) {
@@ -119,8 +169,16 @@ Result<GarmentRequest> garmentRequestFromJson(const std::string& text) {
         if (!stroke) return fail(stroke.error());
         request.strokes[edge] = std::move(*stroke);
       }
+    } else if (key == "moves") {
+      auto moves = movesFromJson(value);
+      if (!moves) return fail(moves.error());
+      request.moves = std::move(*moves);
+    } else if (key == "tension" || key == "density") {
+      if (!value.is_number()) return fail(ErrorCode::InvalidInput, key + ": must be a number");
+      (key == "tension" ? request.tension : request.density) = value.get<float>();
     } else {
-      return fail(ErrorCode::InvalidInput, "unknown field '" + key + "' (a garment takes pattern, params, strokes, over)");
+      return fail(ErrorCode::InvalidInput, "unknown field '" + key +
+                                               "' (a garment takes pattern, params, strokes, over; a sketched one strokes, moves, tension, density, over)");
     }
   }
   return request;
@@ -393,10 +451,10 @@ struct HttpApi::Impl {
   }
 
   void postGarment(const Request& req, Response& res, const Caller& caller) {
-    auto request = garmentRequestFromJson(req.body);
+    auto request = garmentRequestFromJson(req.body, GarmentBody::New);
     if (!request) return sendError(res, httpError(request.error()));
-    if (request->pattern.empty())
-      return sendError(res, {400, "bad_request", "pattern: required (GET /api/v1/garments lists the library)"});
+    if (request->pattern.empty() && !request->sketch)
+      return sendError(res, {400, "bad_request", "pattern or strokes: one is required (a garment from the library, GET /api/v1/garments, or a sketch)"});
     auto made = garments.create(caller.scanId, *request);
     if (!made) return sendError(res, garmentError(made.error()));
     res.set_header("Location", "/api/v1/scans/" + caller.scanId + "/garments/" + made->id);
@@ -410,7 +468,7 @@ struct HttpApi::Impl {
   }
 
   void patchGarment(const Request& req, Response& res, const Caller& caller) {
-    auto request = garmentRequestFromJson(req.body);
+    auto request = garmentRequestFromJson(req.body, GarmentBody::Change);
     if (!request) return sendError(res, httpError(request.error()));
     auto changed = garments.update(caller.scanId, caller.garmentId, *request);
     if (!changed) return sendError(res, garmentError(changed.error()));

@@ -1,13 +1,17 @@
 // Pattern garments over HTTP, as the kiosk makes them: the library, a garment on a ready scan's
 // body and another worn over it, a drag (PATCH) that refits both, each garment's glb, the scene
 // as glb and obj + mtl, deletion; the requests it refuses; and a SIGKILL while garments are
-// being written, after which nothing half-written is left or served.
+// being written, after which nothing half-written is left or served. Sketched garments: a skirt
+// drawn round the scan's body, a control point of its outline moved, before and after a restart;
+// the sketches and changes it refuses.
 
 #include <tiny_gltf.h>
 
 #include <thread>
 
 #include "daemon_fixture.hpp"
+#include "drawn_sketches.hpp"
+#include "scanstation/body/body_files.hpp"
 
 namespace scanstation::test {
 namespace {
@@ -31,7 +35,7 @@ tinygltf::Model readGlb(const std::string& bytes) {
 class DaemonGarments : public DaemonTest {
  protected:
   void SetUp() override {
-    daemon_ = start(settings());
+    daemon_ = start(daemonSettings());
     ASSERT_TRUE(daemon_->running()) << daemon_->log();
     events_ = std::make_unique<EventStream>(daemon_->port());
     ASSERT_TRUE(events_->open());
@@ -40,6 +44,7 @@ class DaemonGarments : public DaemonTest {
     ASSERT_TRUE(end.has_value());
     ASSERT_EQ(end->data["state"], "ready") << daemon_->log();
   }
+  virtual DaemonSettings daemonSettings() const { return settings(); }
   std::string garments() const { return "/api/v1/scans/" + scan_.id + "/garments"; }
   httplib::Headers customer() const { return authorization(scan_.token); }
   // POST of a garment; checks the answer against the API document.
@@ -261,6 +266,195 @@ TEST_F(DaemonGarments, AKillWhileGarmentsAreWrittenLeavesEachWholeAtOneRevision)
   ASSERT_TRUE(scene);
   EXPECT_EQ(readGlb(scene->body).nodes.size(), 2u);
   EXPECT_EQ(daemon->stop(SIGTERM), 0) << daemon->log();
+}
+
+// A daemon with one ready customer scan, and a skirt's strokes drawn by hand round its body.
+class DaemonSketches : public DaemonGarments {
+ protected:
+  void SetUp() override {
+    DaemonGarments::SetUp();
+    if (HasFatalFailure()) return;
+    auto body = body::readSemanticBody(dataFolder() / "scans" / scan_.id / "body");
+    ASSERT_TRUE(body) << body.error().message;
+    auto levels = garment::bodyLevels(body->levels, body->measurements);
+    ASSERT_TRUE(levels) << levels.error().message;
+    auto form = garment::DressForm::create(body->surface, *levels);
+    ASSERT_TRUE(form) << form.error().message;
+    const auto skirt = garment::SketchCategory::Skirt;
+    skirt_ = json::parse(garment::sketchToJson(handDrawn(skirt, intendedOutline(skirt, *form), 7)));
+  }
+  // A hand-drawn sketch, with each point's time and pressure, is tens of kilobytes: the station's
+  // own limit (config/scanstation.toml) takes it, the fixture's usual one does not.
+  DaemonSettings daemonSettings() const override {
+    DaemonSettings s = settings();
+    s.maxRequestBytes = 64 * 1024;
+    return s;
+  }
+  httplib::Result patch(const std::string& id, const std::string& body) const {
+    auto r = daemon_->client().Patch(garments() + "/" + id, customer(), body, "application/json");
+    EXPECT_TRUE(r && conformsToApi("PATCH", "/api/v1/scans/{id}/garments/{gid}", r->status, r->body)) << (r ? r->body : "no response");
+    return r;
+  }
+
+  json skirt_;
+};
+
+// The index of the outline's first curve in a role, and a move of its second control point 15 mm outward.
+struct OutwardMove {
+  std::size_t curve = 0;
+  double x = 0, y = 0;
+  std::string body() const { return "{\"moves\": [{\"curve\": " + std::to_string(curve) + ", \"point\": 1, \"to\": [" + std::to_string(x) + ", " + std::to_string(y) + "]}]}"; }
+};
+
+OutwardMove outwardMove(const json& sketch) {
+  const json& curves = sketch["curves"];
+  for (std::size_t i = 0; i < curves.size(); ++i)
+    if (curves[i]["role"] == "high_side" && curves[i]["controls"].size() > 1)
+      return {i, curves[i]["controls"][1][0].get<double>() + 15, curves[i]["controls"][1][1].get<double>()};
+  ADD_FAILURE() << "no high side with two control points: " << sketch.dump();
+  return {};
+}
+
+void expectMoved(const json& garment, const OutwardMove& move) {
+  const json& moved = garment["sketch"]["curves"][move.curve]["controls"][1];
+  EXPECT_NEAR(moved[0].get<double>(), move.x, 0.01) << moved;
+  EXPECT_NEAR(moved[1].get<double>(), move.y, 0.01) << moved;
+}
+
+TEST_F(DaemonSketches, ASkirtFromStrokesIsFittedShownEditedAndKeptOverARestart) {
+  auto made = post(json{{"strokes", skirt_}}.dump());
+  ASSERT_TRUE(made);
+  ASSERT_EQ(made->status, 201) << made->body;
+  const json skirt = parse(made);
+  const std::string id = skirt["id"];
+  EXPECT_EQ(skirt["pattern"], "sketched_skirt");
+  EXPECT_NEAR(skirt["params"]["tension"].get<double>(), 0.8, 1e-6) << "the default tension";
+  EXPECT_DOUBLE_EQ(skirt["sketch"]["tension"].get<double>(), 0.8);
+  EXPECT_EQ(skirt["params"]["density"], 2);
+  EXPECT_EQ(skirt["sketch"]["category"], "skirt");
+  ASSERT_GE(skirt["sketch"]["curves"].size(), 2u) << skirt.dump();
+  for (const json& curve : skirt["sketch"]["curves"]) EXPECT_GE(curve["controls"].size(), 2u) << curve;
+  EXPECT_TRUE(events_->waitFor([&](const ReceivedEvent& e) {
+    return e.type == "garment" && e.data["id"] == id && e.data["change"] == "created";
+  }));
+
+  httplib::Client client = daemon_->client();
+  auto one = client.Get(garments() + "/" + id, customer());
+  ASSERT_TRUE(one);
+  EXPECT_TRUE(conformsToApi("GET", "/api/v1/scans/{id}/garments/{gid}", one->status, one->body));
+  EXPECT_EQ(parse(one)["sketch"], skirt["sketch"]);
+  auto list = client.Get(garments(), customer());
+  ASSERT_TRUE(list);
+  EXPECT_TRUE(conformsToApi("GET", "/api/v1/scans/{id}/garments", list->status, list->body));
+  EXPECT_EQ(parse(list)["garments"][0]["sketch"], skirt["sketch"]);
+  auto glb = client.Get(garments() + "/" + id + ".glb", customer());
+  ASSERT_TRUE(glb);
+  ASSERT_EQ(glb->status, 200);
+  ASSERT_TRUE(glb->body.starts_with("glTF"));
+  EXPECT_EQ(readGlb(glb->body).nodes.at(0).name, "sketched_skirt");
+  auto shirt = post(R"({"pattern": "t_shirt", "over": ")" + id + "\"}");
+  ASSERT_TRUE(shirt);
+  ASSERT_EQ(shirt->status, 201) << shirt->body;
+  const std::string shirtId = parse(shirt)["id"];
+  EXPECT_FALSE(parse(shirt).contains("sketch")) << "a pattern garment keeps its shape";
+  auto scene = client.Get("/api/v1/scans/" + scan_.id + "/scene.glb", customer());
+  ASSERT_TRUE(scene);
+  ASSERT_EQ(scene->status, 200);
+  std::vector<std::string> nodes;
+  for (const auto& node : readGlb(scene->body).nodes) nodes.push_back(node.name);
+  EXPECT_EQ(nodes, (std::vector<std::string>{"body", "sketched_skirt", "t_shirt"}));
+
+  // A control point dragged outward: the skirt is fitted again from the edited outline, and the shirt over it.
+  const OutwardMove move = outwardMove(skirt["sketch"]);
+  auto moved = patch(id, move.body());
+  ASSERT_TRUE(moved);
+  ASSERT_EQ(moved->status, 200) << moved->body;
+  EXPECT_EQ(parse(moved)["garment"]["revision"], 2);
+  EXPECT_EQ(parse(moved)["refitted"], json::array({shirtId}));
+  expectMoved(parse(moved)["garment"], move);
+  EXPECT_TRUE(events_->waitFor([&](const ReceivedEvent& e) {
+    return e.type == "garment" && e.data["id"] == id && e.data["change"] == "updated";
+  }));
+
+  // After a restart the outline comes from the garment's files: it is shown, and edited further.
+  EXPECT_EQ(daemon_->stop(SIGTERM), 0) << daemon_->log();
+  events_.reset();
+  daemon_ = start(daemonSettings());
+  ASSERT_TRUE(daemon_->running()) << daemon_->log();
+  auto kept = daemon_->client().Get(garments() + "/" + id, customer());
+  ASSERT_TRUE(kept);
+  ASSERT_EQ(kept->status, 200) << kept->body;
+  EXPECT_EQ(parse(kept)["sketch"], parse(moved)["garment"]["sketch"]);
+  OutwardMove further = move;
+  further.x += 10;
+  auto again = patch(id, further.body());
+  ASSERT_TRUE(again);
+  ASSERT_EQ(again->status, 200) << again->body;
+  EXPECT_EQ(parse(again)["garment"]["revision"], 3);
+  EXPECT_EQ(parse(again)["refitted"], json::array({shirtId}));
+  expectMoved(parse(again)["garment"], further);
+  EXPECT_EQ(daemon_->stop(SIGTERM), 0) << daemon_->log();
+}
+
+TEST_F(DaemonSketches, RefusesBadSketchesAndChangesOfTheOtherKindSayingWhatIsWrong) {
+  json wrongFormat = skirt_;
+  wrongFormat["format"] = "svg";
+  const std::string stringPoint = R"({"strokes": {"format": "scanstation-strokes", "version": 1, "category": "skirt",
+                                                  "strokes": [{"points": [[0, 1000], ["a", 900]]}]}})";
+  const std::string hugePoint = R"({"strokes": {"format": "scanstation-strokes", "version": 1, "category": "skirt",
+                                                "strokes": [{"points": [[0, 1000], [1e999, 900]]}]}})";
+  const std::string dot = R"({"strokes": {"format": "scanstation-strokes", "version": 1, "category": "skirt",
+                                          "strokes": [{"points": [[0, 1000]]}]}})";
+  struct Case {
+    std::string body;
+    int status;
+    std::string names;  // in the message
+  };
+  for (const Case& c : std::vector<Case>{{R"({"strokes": 5})", 400, "strokes"},
+                                         {R"({"strokes": [[0, 1000], [10, 900]]})", 400, "strokes"},
+                                         {json{{"strokes", wrongFormat}}.dump(), 400, "format"},
+                                         {stringPoint, 400, "strokes[0].points[1]"},
+                                         {hugePoint, 400, ""},
+                                         {dot, 422, "strokes"},
+                                         {json{{"strokes", skirt_}, {"tension", 2}}.dump(), 422, "tension"},
+                                         {json{{"strokes", skirt_}, {"density", 7}}.dump(), 422, "density"},
+                                         {json{{"strokes", skirt_}, {"moves", "up"}}.dump(), 400, "moves"},
+                                         {R"({"pattern": "t_shirt", "tension": 0.5})", 400, "tension"},
+                                         {R"({"over": "0123456789abcdef"})", 400, "pattern or strokes"}}) {
+    auto r = post(c.body);
+    ASSERT_TRUE(r) << c.body;
+    EXPECT_EQ(r->status, c.status) << c.body << " -> " << r->body;
+    EXPECT_NE(parse(r)["error"]["message"].get<std::string>().find(c.names), std::string::npos) << r->body;
+  }
+
+  auto shirt = post(R"({"pattern": "t_shirt"})");
+  ASSERT_TRUE(shirt);
+  ASSERT_EQ(shirt->status, 201) << shirt->body;
+  auto movedShirt = patch(parse(shirt)["id"], R"({"moves": [{"curve": 0, "point": 0, "to": [0, 1000]}]})");
+  ASSERT_TRUE(movedShirt);
+  EXPECT_EQ(movedShirt->status, 400) << movedShirt->body;
+  EXPECT_NE(movedShirt->body.find("moves"), std::string::npos) << movedShirt->body;
+
+  auto skirt = post(json{{"strokes", skirt_}}.dump());
+  ASSERT_TRUE(skirt);
+  ASSERT_EQ(skirt->status, 201) << skirt->body;
+  const std::string id = parse(skirt)["id"];
+  for (const Case& c : std::vector<Case>{{R"({"params": {"ease": 3}})", 400, "params"},
+                                         {R"({"strokes": {"hem": [[-150, 800], [150, 800]]}})", 400, "strokes"},
+                                         {R"({"moves": [{"curve": 99, "point": 0, "to": [0, 900]}]})", 422, "curve 99"},
+                                         {R"({"moves": [{"curve": 0, "point": 999, "to": [0, 900]}]})", 422, "point 999"},
+                                         {R"({"moves": [{"curve": -1, "point": 0, "to": [0, 900]}]})", 400, "moves[0]"},
+                                         {R"({"moves": [{"curve": 0, "point": 0, "to": [0]}]})", 400, "moves[0]"}}) {
+    auto r = patch(id, c.body);
+    ASSERT_TRUE(r) << c.body;
+    EXPECT_EQ(r->status, c.status) << c.body << " -> " << r->body;
+    EXPECT_NE(parse(r)["error"]["message"].get<std::string>().find(c.names), std::string::npos) << r->body;
+  }
+  auto still = daemon_->client().Get(garments() + "/" + id, customer());
+  ASSERT_TRUE(still);
+  EXPECT_EQ(parse(still)["revision"], 1) << "nothing refused changed the skirt";
+  EXPECT_TRUE(daemon_->running());
+  EXPECT_EQ(daemon_->stop(SIGTERM), 0) << daemon_->log();
 }
 
 }  // namespace

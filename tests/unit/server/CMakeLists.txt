@@ -1,1 +1,2 @@
-scanstation_test(NAME server_test SOURCES config_test.cpp DEPS scanstation::server scanstation_test_support)
+find_package(SQLite3 REQUIRED)
+scanstation_test(NAME server_test SOURCES config_test.cpp store_test.cpp DEPS scanstation::server scanstation_test_support SQLite::SQLite3)

@@ -1,8 +1,9 @@
 #pragma once
-// A ready scan's pattern garments: made from the library on the scan's body, changed (new
-// parameters or length strokes: a drag on the touch screen), exported with the body as a scene,
-// removed. Each garment's files are written whole (a new revision's folder, then its row, then
-// the old folder goes), and every change is published as a "garment" event.
+// A ready scan's garments: made from the library on the scan's body (changed by new parameters
+// or length strokes: a drag on the touch screen) or from a sketch's strokes (changed by moving the
+// control points of its outline's splines), exported with the body as a scene, removed. Each
+// garment's files are written whole (a new revision's folder, then its row, then the old folder
+// goes), and every change is published as a "garment" event.
 //
 // The body's dress form (its surface, sections and distance field) is read once per scan and
 // kept, with the garments fitted on it, so that a change costs only the fit. A garment worn over
@@ -18,19 +19,33 @@
 #include <vector>
 
 #include "scanstation/body/section.hpp"
+#include "scanstation/garment/garment_library.hpp"
 #include "scanstation/garment/pattern.hpp"
+#include "scanstation/garment/sketch_strokes.hpp"
 #include "scanstation/io/scene_export.hpp"
 #include "scanstation/server/event_bus.hpp"
 #include "scanstation/server/store.hpp"
 
 namespace scanstation::server {
 
-// What a client asks of a garment: the pattern (when making it), parameter values, and length
-// strokes (edge name -> front-view polyline, body millimetres), which set their edges' heights.
+// One control point of a sketched garment's outline moved (curve and point index, front view, mm).
+struct ControlMove {
+  std::size_t curve = 0, point = 0;
+  body::Point2 to;
+};
+
+// What a client asks of a garment. A pattern garment: the pattern (when making it), parameter
+// values, and length strokes (edge name -> front-view polyline, body millimetres), which set their
+// edges' heights. A sketched garment: its strokes (when making it), control points moved, and its
+// tension (0 to 1) and density (0 to 3 levels of subdivision).
 struct GarmentRequest {
   std::string pattern;
   garment::Parameters parameters;
   std::map<std::string, std::vector<body::Point2>> strokes;
+  std::optional<garment::Sketch> sketch;
+  std::vector<ControlMove> moves;
+  std::optional<float> tension;
+  std::optional<float> density;
   std::string over;  // the garment it is worn over; empty: on the body
 };
 
@@ -42,11 +57,16 @@ class GarmentService {
   // The library, each garment's parameters on the scan's body (or on an average figure).
   Result<nlohmann::json> library(const std::optional<std::string>& scanId);
 
+  // A pattern garment when the request names a pattern, else a sketched one from its sketch.
   // Errors: NotFound (the scan, or a garment of it), InvalidState (the scan has no body yet;
   // a garment that another is worn over cannot go), InvalidInput (an unknown pattern or
-  // parameter, a value out of range, a stroke that misses the body, `over` naming no garment).
+  // parameter, a value out of range, a stroke that misses the body, `over` naming no garment, a
+  // sketch with no side of the trunk, a move of a control point that does not exist),
+  // Unsupported (a change of the other kind of garment: moves of a pattern garment's, parameters
+  // or strokes of a sketched one's).
   Result<GarmentRow> create(const std::string& scanId, const GarmentRequest& request);
-  // Only parameters and strokes change; returns the garment and every one refitted over it.
+  // Only parameters and strokes, or moves, tension and density change; returns the garment and
+  // every one refitted over it.
   Result<std::vector<GarmentRow>> update(const std::string& scanId, const std::string& id, const GarmentRequest& request);
   Result<GarmentRow> find(const std::string& scanId, const std::string& id);
   Result<std::vector<GarmentRow>> list(const std::string& scanId);
@@ -67,9 +87,18 @@ class GarmentService {
   // The body and the scan's garments; refers to the kept dressing, so the lock must stay held while it is used.
   Result<Scene> sceneOf(const std::string& scanId);
   Result<const garment::Garment*> fitted(Dressing& dressing, const GarmentRow& row);
-  Result<garment::Parameters> parametersOf(const Dressing& dressing, const garment::GarmentSpec& spec,
-                                           garment::Parameters base, const GarmentRequest& request) const;
-  Status fitAndStore(Dressing& dressing, GarmentRow& row, const garment::Parameters& parameters, bool isNew);
+  // What a garment is fitted from: a library pattern's parameters, or a sketch's outline and density.
+  struct Cut {
+    const garment::GarmentSpec* spec = nullptr;  // a library pattern's
+    garment::Parameters parameters;
+    std::optional<garment::SketchOutline> outline;
+  };
+  Result<Cut> patternCut(const Dressing& dressing, const GarmentRow& row, garment::Parameters base, const GarmentRequest& request) const;
+  Result<Cut> sketchCut(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request);
+  // The garment's cut as stored (its row's parameters; a sketch's outline from its garment.json), changed by the request.
+  Result<Cut> cutOf(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request);
+  Result<const garment::Garment*> underOf(Dressing& dressing, const GarmentRow& row);  // the garment it is worn over, or null
+  Status fitAndStore(Dressing& dressing, GarmentRow& row, const Cut& cut, bool isNew);
 
   Store& store_;
   EventBus& events_;
@@ -78,6 +107,7 @@ class GarmentService {
   std::vector<std::string> recent_;  // the dressings' scans, least recently used first
 };
 
+// The garment as the API shows it; a sketched one with its outline ("sketch").
 nlohmann::json garmentToJson(const GarmentRow& garment);
 
 }  // namespace scanstation::server

@@ -3,8 +3,8 @@
 // customers' access tokens, the audit log) and scans/<id>/, each scan's artefacts, every one
 // written atomically (a stage's folder appears complete or not at all).
 //
-// A scan's garments: a row each (its pattern, parameters, the garment it is worn over, its
-// revision) and their files in scans/<id>/garments/<gid>.<revision>/ (a folder that appears
+// A scan's garments: a row each (its pattern, parameters, a sketched garment's outline, the
+// garment it is worn over, its revision) and their files in scans/<id>/garments/<gid>.<revision>/ (a folder that appears
 // whole; a change writes the next revision, then moves the row to it, then removes the old one).
 //
 // At open, whatever a crash interrupted is settled: scans still capturing or processing are
@@ -45,6 +45,12 @@ struct GarmentRow {
   std::int64_t revision = 1;
   std::int64_t createdAtMs = 0;
   std::int64_t updatedAtMs = 0;
+  // A sketched garment's outline as the API shows it (a JSON object: category, tension, curves
+  // with their control points, notes); empty for a pattern garment. Its garment.json holds the
+  // outline it is fitted from.
+  std::string sketch;
+
+  bool sketched() const { return !sketch.empty(); }
 };
 
 struct RecoveryReport {
@@ -77,7 +83,7 @@ class Store {
   // The folder of a garment's files at one revision.
   std::filesystem::path garmentFolder(const GarmentRow& garment) const;
   Status insertGarment(const GarmentRow& garment);
-  // Its parameters, revision and updated_at_ms.
+  // Its parameters, sketch, revision and updated_at_ms.
   Status updateGarment(const GarmentRow& garment);
   Status deleteGarment(const std::string& scanId, const std::string& id);
   Result<std::optional<GarmentRow>> findGarment(const std::string& scanId, const std::string& id) const;

@@ -1,0 +1,64 @@
+// The store's garment rows: a sketched garment's outline kept with its row, and a database made
+// before sketched garments (schema 2) opened and moved on, its garments kept as pattern garments.
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include "scanstation/server/store.hpp"
+#include "test_recording.hpp"
+
+namespace scanstation::server {
+namespace {
+
+constexpr const char* kScan = "0123456789abcdef0123456789abcdef";
+
+// scans.db as a daemon of schema 2 left it: a ready scan wearing one t-shirt.
+void writeSchema2Database(const std::filesystem::path& dataFolder) {
+  std::filesystem::create_directories(dataFolder / "scans" / kScan);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dataFolder / "scans.db").c_str(), &db), SQLITE_OK);
+  const std::string sql = std::string(R"sql(
+    CREATE TABLE scans (id TEXT PRIMARY KEY, kind TEXT NOT NULL, state TEXT NOT NULL, stage TEXT NOT NULL DEFAULT '',
+                        progress REAL NOT NULL DEFAULT 0, failure TEXT NOT NULL DEFAULT '', created_at_ms INTEGER NOT NULL,
+                        updated_at_ms INTEGER NOT NULL);
+    CREATE TABLE garments (id TEXT PRIMARY KEY, scan_id TEXT NOT NULL REFERENCES scans(id) ON DELETE CASCADE, pattern TEXT NOT NULL,
+                           parameters TEXT NOT NULL, over TEXT NOT NULL DEFAULT '', revision INTEGER NOT NULL,
+                           created_at_ms INTEGER NOT NULL, updated_at_ms INTEGER NOT NULL);
+    PRAGMA user_version=2;
+    INSERT INTO scans VALUES (')sql") + kScan + R"sql(', 'customer', 'ready', 'body', 1, '', 1, 2);
+    INSERT INTO garments VALUES ('00000000000000aa', ')sql" + kScan + R"sql(', 't_shirt', '{"ease": 20}', '', 1, 3, 3);
+  )sql";
+  char* message = nullptr;
+  EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &message), SQLITE_OK) << (message ? message : "");
+  sqlite3_free(message);
+  sqlite3_close(db);
+}
+
+TEST(Store, OpensADatabaseOfSchema2AndKeepsSketchedGarmentsOutlines) {
+  test::TempFolder temp;
+  const std::filesystem::path data = temp.path() / "data";
+  writeSchema2Database(data);
+  auto store = Store::open(data);
+  ASSERT_TRUE(store) << store.error().message;
+
+  auto old = (*store)->findGarment(kScan, "00000000000000aa");
+  ASSERT_TRUE(old) << old.error().message;
+  ASSERT_TRUE(*old);
+  EXPECT_EQ((*old)->pattern, "t_shirt");
+  EXPECT_FALSE((*old)->sketched()) << "a garment of schema 2 is a pattern garment";
+
+  GarmentRow skirt{"00000000000000bb", kScan, "sketched_skirt", R"({"density": 2, "tension": 0.8})", "", 1, 4, 4, R"({"category": "skirt"})"};
+  ASSERT_TRUE((*store)->insertGarment(skirt));
+  skirt.sketch = R"({"category": "skirt", "tension": 0.5})";
+  skirt.revision = 2;
+  ASSERT_TRUE((*store)->updateGarment(skirt));
+  auto rows = (*store)->listGarments(kScan);
+  ASSERT_TRUE(rows) << rows.error().message;
+  ASSERT_EQ(rows->size(), 2u);
+  EXPECT_EQ(rows->back().sketch, skirt.sketch);
+  EXPECT_EQ(rows->back().revision, 2);
+  EXPECT_TRUE(rows->back().sketched());
+}
+
+}  // namespace
+}  // namespace scanstation::server
