@@ -98,6 +98,8 @@ std::string garmentToJson(const Garment& garment, const GarmentRecord& record) {
   return doc.dump(1) + "\n";
 }
 
+std::string sketchOutlineToJson(const SketchOutline& outline) { return outlineToJson(outline).dump(); }
+
 std::string garmentToPly(const Garment& garment) { return body::labelledMeshToPly(garment.mesh, garment.faceParts, plyKind); }
 
 Status writeGarmentFiles(const Garment& garment, const GarmentRecord& record, const std::filesystem::path& dir) {

@@ -50,27 +50,6 @@ garment::Parameters parametersFromRow(const GarmentRow& row) {
   return out;
 }
 
-double rounded(float v, double unit) { return std::round(double(v) / unit) * unit; }
-
-// What the touch UI draws of a sketched garment: each fitted spline with its control points. To
-// the precision garment.json keeps (0.01 mm, a tension's 0.001), so that the outline shown is the
-// one a restart reads back and edits.
-nlohmann::json outlineToJson(const garment::SketchOutline& outline) {
-  nlohmann::json curves = nlohmann::json::array();
-  for (const garment::SketchCurve& c : outline.curves) {
-    nlohmann::json controls = nlohmann::json::array();
-    for (const body::Point2& p : c.spline.controls) controls.push_back({rounded(p.x(), 0.01), rounded(p.y(), 0.01)});
-    curves.push_back({{"segment", garment::segmentName(c.segment)},
-                      {"role", garment::roleName(c.role)},
-                      {"inner", c.inner},
-                      {"controls", controls}});
-  }
-  return {{"category", garment::categoryName(outline.category)},
-          {"tension", rounded(outline.tension, 0.001)},
-          {"curves", curves},
-          {"notes", outline.notes}};
-}
-
 Status checkTension(float tension) {
   if (tension >= 0 && tension <= 1) return {};
   return fail(ErrorCode::InvalidInput, "tension: must be from 0 to 1 (how taut the garment spans the body's hollows)");
@@ -215,7 +194,7 @@ Status GarmentService::fitAndStore(Dressing& dressing, GarmentRow& row, const Cu
   GarmentRow next = row;
   next.pattern = fit->garment.name;  // a sketched garment's is its category's ("sketched_skirt")
   next.parameters = parametersToJson(cut.parameters).dump();
-  next.sketch = cut.outline ? outlineToJson(*cut.outline).dump() : "";
+  next.sketch = cut.outline ? garment::sketchOutlineToJson(*cut.outline) : "";
   next.updatedAtMs = unixMillisecondsNow();
   if (!isNew) ++next.revision;
   const fs::path folder = store_.garmentFolder(next);

@@ -1,7 +1,8 @@
 #pragma once
 // A fitted garment's folder: garment.ply (its mesh, each face with the body part it covers) and
 // garment.json ({"format": "scanstation-garment", "version": 1, the garment's name, colour and
-// parameters, the body it fits, the garment it is worn over, its mesh's size}). Both are read
+// parameters, a sketched garment's outline, the body it fits, the garment it is worn over, its
+// mesh's size}). Both are read
 // back, for a garment to be worn over another (`dress --layer-over`).
 
 #include <filesystem>
@@ -18,6 +19,9 @@ struct GarmentRecord {
 };
 
 std::string garmentToJson(const Garment& garment, const GarmentRecord& record);
+// A sketched garment's outline as garment.json holds it, a JSON object's text: category, tension,
+// each curve (segment, role, inner, spline_tension, controls [[x, y], ...]) and the notes.
+std::string sketchOutlineToJson(const SketchOutline& outline);
 std::string garmentToPly(const Garment& garment);
 
 // The garment's files, written into `dir` (which must exist; each file appears whole or not at all).
