@@ -287,7 +287,7 @@ class DaemonSketches : public DaemonGarments {
   // own limit (config/scanstation.toml) takes it, the fixture's usual one does not.
   DaemonSettings daemonSettings() const override {
     DaemonSettings s = settings();
-    s.maxRequestBytes = 64 * 1024;
+    s.maxRequestBytes = 4 << 20;
     return s;
   }
   httplib::Result patch(const std::string& id, const std::string& body) const {

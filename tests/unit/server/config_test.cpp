@@ -35,7 +35,7 @@ TEST(DaemonConfig, WhatTheFileLeavesOutHasItsDefault) {
   EXPECT_EQ(config.listen.port, 8080);
   EXPECT_EQ(config.retention, std::chrono::hours(24));
   EXPECT_EQ(config.frameTimeout, std::chrono::milliseconds(500));
-  EXPECT_EQ(config.maxRequestBytes, 64u * 1024);
+  EXPECT_EQ(config.maxRequestBytes, 4u << 20) << "room for a sketch of 100,000 points";
 }
 
 TEST(DaemonConfig, AnAbsoluteSimulatedRecordingStaysAsItIs) {

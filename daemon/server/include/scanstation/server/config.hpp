@@ -20,7 +20,7 @@ struct ListenAddress {
 
 struct DaemonConfig {
   ListenAddress listen;
-  std::size_t maxRequestBytes = 64 * 1024;
+  std::size_t maxRequestBytes = 4 << 20;  // a sketch of 100,000 points with times and pressures
   std::filesystem::path uiFolder;           // served at /
   std::filesystem::path dataFolder;         // the store: scans.db and scans/<id>/
   std::chrono::seconds retention{24 * 3600};  // customer scans older than this are deleted

@@ -36,7 +36,7 @@ const std::vector<EndpointInfo>& apiEndpoints();
 
 struct HttpOptions {
   ListenAddress listen;
-  std::size_t maxRequestBytes = 64 * 1024;
+  std::size_t maxRequestBytes = 4 << 20;  // a sketch of 100,000 points with times and pressures
   std::filesystem::path uiFolder;
   std::string operatorToken;
 };
