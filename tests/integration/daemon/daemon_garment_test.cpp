@@ -321,7 +321,7 @@ void expectMoved(const json& garment, const OutwardMove& move) {
   EXPECT_NEAR(moved[1].get<double>(), move.y, 0.01) << moved;
 }
 
-TEST_F(DaemonSketches, ASkirtFromStrokesIsFittedShownEditedAndKeptOverARestart) {
+TEST_F(DaemonSketches, ASkirtFromStrokesIsFittedShownEditedKeptOverARestartExportedAndDeleted) {
   auto made = post(json{{"strokes", skirt_}}.dump());
   ASSERT_TRUE(made);
   ASSERT_EQ(made->status, 201) << made->body;
@@ -393,6 +393,16 @@ TEST_F(DaemonSketches, ASkirtFromStrokesIsFittedShownEditedAndKeptOverARestart) 
   EXPECT_EQ(parse(again)["garment"]["revision"], 3);
   EXPECT_EQ(parse(again)["refitted"], json::array({shirtId}));
   expectMoved(parse(again)["garment"], further);
+
+  // The dressed scene exported, then the scan deleted: nothing of it, sketch or shirt, is left.
+  auto exported = daemon_->client().Get("/api/v1/scans/" + scan_.id + "/scene.obj", customer());
+  ASSERT_TRUE(exported);
+  EXPECT_EQ(exported->status, 200);
+  EXPECT_NE(exported->body.find("o sketched_skirt\n"), std::string::npos);
+  ASSERT_EQ(daemon_->client().Delete("/api/v1/scans/" + scan_.id, customer())->status, 200);
+  EXPECT_FALSE(fs::exists(dataFolder() / "scans" / scan_.id));
+  EXPECT_EQ(rowsOfScan(scan_.id), 0u);
+  EXPECT_TRUE(halfWritten().empty());
   EXPECT_EQ(daemon_->stop(SIGTERM), 0) << daemon_->log();
 }
 
