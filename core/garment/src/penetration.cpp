@@ -18,7 +18,7 @@ constexpr int throughPasses = 3;  // the layer's vertices poking through, pushed
 // beyond the garment's reach (a hand below a sleeve's end that the covered mask let in).
 constexpr float maxPokeMm = 30;
 constexpr float maxEdgeStepSigmas = 4;
-constexpr int creasePasses = 4;
+constexpr int creasePasses = 8;
 
 Eigen::Vector3f faceNormal(const TriangleMesh& mesh, std::uint32_t triangle) {
   const auto& t = mesh.triangles[triangle];
@@ -176,29 +176,33 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
   const GarmentVolume underVolume(*under.mesh);
   // In a crease (an armpit) a vertex moved out from one side may come near the other: those moved
   // are looked at again, a few times.
-  std::vector<std::uint32_t> active(garment.vertices.size());
-  std::iota(active.begin(), active.end(), 0u);
   std::vector<std::uint8_t> movedNow(garment.vertices.size(), 0), everMoved(garment.vertices.size(), 0);
-  for (int pass = 0; pass < creasePasses && !active.empty(); ++pass) {
-    (void)parallelFor(active.size(), threads, [&](std::size_t i) -> Status {
-      const std::uint32_t v = active[i];
-      movedNow[v] = 0;
-      const auto side = sideOfLayer(*under.mesh, *under.distance, underVolume, garment.vertices[v]);
-      if (!side || side->distance >= sigma - 1e-3f) return {};
-      depth[v] = std::max(depth[v], -side->distance);
-      if (edge[v]) moveEdgeOut(v, *side);
-      else moveTo(v, side->point + sigma * side->normal);
-      movedNow[v] = everMoved[v] = 1;
-      return {};
-    });
-    std::erase_if(active, [&](std::uint32_t v) { return !movedNow[v]; });
-  }
-  report.garmentVerticesMoved = std::size_t(std::ranges::count(everMoved, std::uint8_t(1)));
-  report.deepestMm = depth.empty() ? 0 : *std::ranges::max_element(depth);
+  const auto pushVerticesOut = [&](std::vector<std::uint32_t> active) {
+    for (int pass = 0; pass < creasePasses && !active.empty(); ++pass) {
+      (void)parallelFor(active.size(), threads, [&](std::size_t i) -> Status {
+        const std::uint32_t v = active[i];
+        movedNow[v] = 0;
+        const auto side = sideOfLayer(*under.mesh, *under.distance, underVolume, garment.vertices[v]);
+        if (!side || side->distance >= sigma - 1e-3f) return {};
+        depth[v] = std::max(depth[v], -side->distance);
+        // Out by what it lacks, from where it is: not onto the closest point, which vertices near a
+        // corner of the layer share, and which would fold them onto one point.
+        if (edge[v]) moveEdgeOut(v, *side);
+        else moveTo(v, garment.vertices[v] + (sigma - side->distance) * side->normal);
+        movedNow[v] = everMoved[v] = 1;
+        return {};
+      });
+      std::erase_if(active, [&](std::uint32_t v) { return !movedNow[v]; });
+    }
+  };
+  std::vector<std::uint32_t> all(garment.vertices.size());
+  std::iota(all.begin(), all.end(), 0u);
+  pushVerticesOut(std::move(all));
 
   // The layer's vertices outside the garment (poking through it) push its nearest triangle out.
   const AxisAlignedBox span = garment.bounds();
   std::mutex merge;
+  std::vector<std::uint32_t> pushed;
   for (int pass = 0; pass < throughPasses; ++pass) {
     const GarmentVolume volume(garment);
     auto query = MeshDistanceQuery::create(garment);
@@ -224,8 +228,17 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
     for (const auto& [v, by] : pushes)
       if (by.squaredNorm() > largest[v].squaredNorm()) largest[v] = by;
     for (std::uint32_t v = 0; v < garment.vertices.size(); ++v)
-      if (largest[v].squaredNorm() > 0) moveTo(v, garment.vertices[v] + largest[v]);
+      if (largest[v].squaredNorm() > 0) {
+        moveTo(v, garment.vertices[v] + largest[v]);
+        pushed.push_back(v);
+      }
   }
+  // A push out from one side of a crease may bring the garment near the other.
+  std::ranges::sort(pushed);
+  pushed.erase(std::unique(pushed.begin(), pushed.end()), pushed.end());
+  pushVerticesOut(std::move(pushed));
+  report.garmentVerticesMoved = std::size_t(std::ranges::count(everMoved, std::uint8_t(1)));
+  report.deepestMm = depth.empty() ? 0 : *std::ranges::max_element(depth);
   return report;
 }
 

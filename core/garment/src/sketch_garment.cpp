@@ -195,7 +195,7 @@ class SketchBuilder {
       for (const std::vector<Point2>* side : {low, high})
         if (side) s.end = std::min(s.end, heights(*side).first);
       if (auto cuff = edge(profile, segment, CurveRole::BottomEdge)) s.end = *cuff;
-      s.end = std::clamp(s.end, b_.wrist, armpitOf(arm) - 0.02f * b_.stature);
+      s.end = std::clamp(s.end, b_.wrist + 0.01f * b_.stature, armpitOf(arm) - 0.02f * b_.stature);  // the library's sleeves' range
       sleeves_.push_back(std::move(s));
     }
   }

@@ -76,6 +76,24 @@ std::optional<Polyline3> shoulderArc(const DressForm& form, float x, float topY,
   return best;
 }
 
+// Moves a strap's edges in, 3 mm at a time and to no less than half its width, until the planes
+// there reach down from the shoulder to the top edge: on a scan the hollow under the arm can rise
+// above the top edge under a strap drawn out to the shoulder's edge.
+Status narrowToShoulder(const DressForm& form, Strap& strap, float topY, float clearance) {
+  const Strap drawn = strap;
+  const float width = strap.xHigh - strap.xLow, step = 3;
+  for (float* edge : {&strap.xLow, &strap.xHigh}) {
+    const float inward = edge == &strap.xLow ? step : -step;
+    while (!shoulderArc(form, *edge, topY, clearance)) {
+      *edge += inward;
+      if (strap.xHigh - strap.xLow < 0.5f * width)
+        return fail(ErrorCode::InvalidInput,
+                    fmt::format("the strap drawn at x {:.0f} to {:.0f} mm finds no shoulder above the top edge", drawn.xLow, drawn.xHigh));
+    }
+  }
+  return {};
+}
+
 // Where the ring crosses x = `x` on the side of `front` (larger z, or smaller): the edge and how far along it.
 std::optional<std::pair<std::size_t, float>> ringCrossing(const TriangleMesh& mesh, const std::vector<std::uint32_t>& ring, float x, bool front, float middleZ) {
   for (std::size_t i = 0; i < ring.size(); ++i) {
@@ -183,7 +201,8 @@ Status sewStraps(WovenParts& g, const std::vector<std::uint32_t>& topRing, float
   for (std::uint32_t v : topRing) middleZ += g.mesh.vertices[v].z();
   middleZ /= float(topRing.size());
   Sewing sewing(g, topRing);
-  for (const Strap& strap : straps) {
+  for (Strap strap : straps) {
+    if (Status s = narrowToShoulder(form, strap, topY, clearanceMm); !s) return s;
     // The strip: a row per plane across the strap, each resampled to the same points over the shoulder.
     const int columns = std::max(1, int(std::ceil((strap.xHigh - strap.xLow) / strapColumnMm)));
     std::vector<Polyline3> arcs;

@@ -1,5 +1,6 @@
-// Garments from sketched outlines (thesis 6.3 to 6.7) on the bodies of tests/data, from sketches
-// drawn as a hand draws them (tests/support/drawn_sketches): the garment's front-view silhouette
+// Garments from sketched outlines (thesis 6.3 to 6.7) on the bodies of tests/data (from their
+// meshes, and the female from a scan of her), from sketches drawn as a hand draws them
+// (tests/support/drawn_sketches): the garment's front-view silhouette
 // follows the fitted sides; it is one manifold surface open only at its hem, top and sleeve ends,
 // at their heights; nothing of it is inside the body; a skirt flares all round below the hips;
 // moving one control point changes the garment only where that point's spline segments reach; the
@@ -141,7 +142,7 @@ TEST_P(SketchedGarmentOnBody, NothingOfItIsInsideTheBodyAndNothingOfTheBodyPokes
   const std::vector<std::uint8_t> inBody = insideVolume(b.body.surface.mesh, mesh.vertices);
   for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
     ASSERT_FALSE(inBody[v]) << "garment vertex " << v << " is inside the body";
-    ASSERT_GE(b.form->distance().distance(mesh.vertices[v]), options.sigmaMm - 0.05f) << "garment vertex " << v;
+    ASSERT_GE(b.form->distance().distance(mesh.vertices[v]), options.sigmaMm - 0.05f) << "garment vertex " << v << " at " << mesh.vertices[v].transpose();
   }
   const std::vector<std::uint8_t> covered = makeSketchGarment(*b.form, outline).value().covered;
   const std::vector<std::uint8_t> inGarment = insideVolume(mesh, b.body.surface.mesh.vertices);
@@ -152,12 +153,14 @@ TEST_P(SketchedGarmentOnBody, NothingOfItIsInsideTheBodyAndNothingOfTheBodyPokes
 
 std::vector<Case> allCases() {
   std::vector<Case> cases;
-  for (const char* body : {"mh_female_average", "mh_male_average", "mh_male_heavy_older"})
+  for (const char* body : {"mh_female_average", "mh_male_average", "mh_male_heavy_older", "scan:mh_female_average"})
     for (SketchCategory c : {SketchCategory::Coat, SketchCategory::Skirt, SketchCategory::Dress, SketchCategory::Top}) cases.push_back({body, c});
   return cases;
 }
 INSTANTIATE_TEST_SUITE_P(Categories, SketchedGarmentOnBody, testing::ValuesIn(allCases()), [](const testing::TestParamInfo<Case>& param) {
-  return std::string(categoryName(param.param.category)) + "_on_" + param.param.body;
+  std::string body = param.param.body;
+  if (body.starts_with("scan:")) body = "scanned_" + body.substr(5);
+  return std::string(categoryName(param.param.category)) + "_on_" + body;
 });
 
 // The front view's extent and the depth (z) of the garment's section at height y.
