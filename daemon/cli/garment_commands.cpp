@@ -90,18 +90,13 @@ Status writeScene(const std::filesystem::path& dir, const body::BodySurface& sur
 }
 
 // "3:5=120.5,980": the curve, the control point and where it goes.
-struct Move {
-  std::size_t curve = 0, point = 0;
-  body::Point2 to;
-};
-
-Result<Move> parseMove(const std::string& text) {
+Result<garment::ControlPointMove> parseMove(const std::string& text) {
   unsigned curve = 0, point = 0;
   float x = 0, y = 0;
   char tail = 0;
   if (std::sscanf(text.c_str(), "%u:%u=%f,%f%c", &curve, &point, &x, &y, &tail) != 4)
     return fail(ErrorCode::InvalidInput, "--move " + text + ": expected CURVE:INDEX=X,Y");
-  return Move{curve, point, {x, y}};
+  return garment::ControlPointMove{curve, point, {x, y}};
 }
 
 // The outline to build: recognised from a strokes document, or an edited garment's with its moves.
@@ -123,7 +118,7 @@ Result<garment::SketchOutline> outlineOf(const SketchArguments& args, const garm
   for (const std::string& m : args.moves) {
     auto move = parseMove(m);
     if (!move) return fail(move.error());
-    if (Status s = garment::moveControlPoint(outline, move->curve, move->point, move->to); !s) return fail(s.error().context("--move " + m));
+    if (Status s = garment::moveControlPoint(outline, *move); !s) return fail(s.error().context("--move " + m));
   }
   return outline;
 }

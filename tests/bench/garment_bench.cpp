@@ -134,7 +134,7 @@ void controlPointDrag(benchmark::State& state) {
   const body::Point2 start = side->spline.controls[point];
   int frame = 0;
   for (auto _ : state) {
-    if (!moveControlPoint(outline, curve, point, start + body::Point2(-2.0f * float(frame++ % 20), 0))) state.SkipWithError("move refused");
+    if (!moveControlPoint(outline, {curve, point, start + body::Point2(-2.0f * float(frame++ % 20), 0)})) state.SkipWithError("move refused");
     if (!makeSketchGarment(*Fixture::get().form, outline)) state.SkipWithError("rebuild failed");
   }
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <map>
 
 #include "scanstation/garment/front_profile.hpp"
 #include "part_weave.hpp"
@@ -23,6 +24,7 @@ constexpr float clearanceMm = 4;      // between the body and a garment that tou
 constexpr float growthStepMm = 4;     // of the wavefront
 constexpr float sampleMm = 2;         // along a fitted curve
 constexpr float sideReachMm = 60;     // past a side's end, where it still holds
+constexpr float reachMm = 800;        // the farthest an outline's control point may be from the body's sides
 
 // A side of a ring in the front view: x is a section point's second coordinate.
 float frontX(const Point2& p) { return p.y(); }
@@ -96,6 +98,7 @@ class SketchBuilder {
   SketchBuilder(const DressForm& form, const SketchOutline& outline) : form_(form), outline_(outline), b_(form.levels()) {}
 
   Result<SketchGarment> run() {
+    if (Status s = withinReach(); !s) return fail(s.error());
     const FrontProfile profile = FrontProfile::of(form_);
     for (const SketchCurve& c : outline_.curves) sampled_.push_back(c.spline.sample(sampleMm));
     const std::vector<Point2>* trunkSides[2] = {curve(SketchSegment::Trunk, CurveRole::LowSide), curve(SketchSegment::Trunk, CurveRole::HighSide)};
@@ -106,7 +109,7 @@ class SketchBuilder {
     if (Status s = takeEdges(profile); !s) return fail(s.error());
 
     const bool skirtLike = outline_.category == SketchCategory::Skirt || outline_.category == SketchCategory::Dress;
-    hangY_ = outline_.category == SketchCategory::Skirt ? top_ : std::min(top_, b_.chest);
+    hangY_ = outline_.category == SketchCategory::Skirt ? b_.waist : b_.chest;
     flareStart_ = skirtLike ? hipLevel(profile) : b_.waist;
     flareFull_ = b_.crotch - 0.05f * b_.stature;
 
@@ -119,18 +122,15 @@ class SketchBuilder {
     snap(bottom_), snap(top_), snap(hangY_);
     for (Sleeve& s : sleeves_) snap(s.end);
     // Top down, for the cloth to fall from the level it hangs from.
+    const std::map<float, Ring> fallen = fallenHulls(heights.front());
     std::vector<PartLevel> levels(heights.size());
-    Ring fallen;  // the hull of the trunk's sections from the hanging level down, at grid levels only
-    for (std::size_t i = heights.size(); i-- > 0;) {
+    for (std::size_t i = 0; i < heights.size(); ++i) {
       const float y = heights[i];
-      const std::vector<PartContour> section = form_.sectionAt(y);
+      const std::vector<PartContour>& section = sectionAt(y);
       Ring base = y >= bottom_ && y <= top_ ? trunkBase(section, y) : Ring{};
-      if (!base.empty() && y <= hangY_) {
-        if (!fallen.empty()) {
-          base.insert(base.end(), fallen.begin(), fallen.end());
-          base = resampleRing(body::convexHull(std::move(base)), sectionEdgeMm);
-        }
-        if (onGrid(y) || y == hangY_) fallen = base;
+      if (const auto above = fallen.lower_bound(y); !base.empty() && above != fallen.end()) {
+        base.insert(base.end(), above->second.begin(), above->second.end());
+        base = resampleRing(body::convexHull(std::move(base)), sectionEdgeMm);
       }
       levels[i] = {y, ringsAt(y, section, std::move(base))};
     }
@@ -172,17 +172,22 @@ class SketchBuilder {
     return {lo, hi};
   }
 
-  // The height of an edge where it crosses its segment, if drawn across at least half of it.
+  // The height of an edge, if drawn across its segment (from one side of the segment's axis to the
+  // other): a hem's mean height within the trunk's span, which it may overshoot; a cuff's mean
+  // height, all of it, since square to a slanting arm it spans a range of heights.
   std::optional<float> edge(const FrontProfile& profile, SketchSegment segment, CurveRole role) const {
     const std::vector<Point2>* line = curve(segment, role);
     if (!line) return std::nullopt;
+    bool before = false, after = false;
+    for (const Point2& p : *line) {
+      const float offset = p.x() - profile.axisX(segment, p.y());
+      before = before || offset < 0, after = after || offset > 0;
+    }
+    if (!before || !after) return std::nullopt;
+    if (segment != SketchSegment::Trunk) return edgeHeight(*line, -maxSketchCoordinateMm, maxSketchCoordinateMm);
     const auto [lo, hi] = heights(*line);
     const Span* span = profile.at(segment, 0.5f * (lo + hi));
-    if (!span) return std::nullopt;
-    float left = 1e30f, right = -1e30f;
-    for (const Point2& p : *line) left = std::min(left, p.x()), right = std::max(right, p.x());
-    if (std::min(right, span->hi) - std::max(left, span->lo) < 0.5f * (span->hi - span->lo)) return std::nullopt;
-    return edgeHeight(*line, span->lo, span->hi);
+    return span ? edgeHeight(*line, span->lo, span->hi) : std::nullopt;
   }
 
   void takeSleeves(const FrontProfile& profile) {
@@ -264,20 +269,58 @@ class SketchBuilder {
   std::vector<float> gridLevels(float low, float high, std::vector<float> keys) const {
     std::erase_if(keys, [&](float y) { return y < low || y > high; });
     std::vector<float> out = keys;
-    for (float y = b_.floor + levelSpacingMm * std::ceil((low - b_.floor) / levelSpacingMm); y <= high; y += levelSpacingMm)
-      if (std::ranges::none_of(keys, [&](float k) { return std::abs(k - y) < 0.25f * levelSpacingMm; })) out.push_back(y);
+    for (long k = gridIndexAbove(low); gridY(k) <= high; ++k)
+      if (std::ranges::none_of(keys, [&](float key) { return std::abs(key - gridY(k)) < 0.25f * levelSpacingMm; })) out.push_back(gridY(k));
     std::ranges::sort(out);
     out.erase(std::unique(out.begin(), out.end(), [](float a, float b) { return b - a < 2; }), out.end());
     return out;
   }
 
-  // The trunk's section at y, its hollows spanned: one contour, shaped by the tension; the legs
-  // below the crotch, or a contour in pieces, by their hull.
-  bool onGrid(float y) const {
-    const float k = (y - b_.floor) / levelSpacingMm;
-    return std::abs(k - std::round(k)) < 1e-3f;
+  // The grid's levels, fixed to the body.
+  float gridY(long k) const { return b_.floor + levelSpacingMm * float(k); }
+  long gridIndexAbove(float y) const { return long(std::ceil((y - b_.floor) / levelSpacingMm)); }
+
+  // The surface's section at y, once per build: the grid's levels are met twice.
+  const std::vector<PartContour>& sectionAt(float y) const {
+    auto found = sections_.find(y);
+    if (found == sections_.end()) found = sections_.emplace(y, form_.sectionAt(y)).first;
+    return found->second;
   }
 
+  // At each grid level from the hanging level down to `lowest`, the hull of the trunk's sections
+  // there and at every grid level above it: where cloth hanging from that level falls. Of the body
+  // alone, on the grid alone, so that no edit of the outline moves it.
+  std::map<float, Ring> fallenHulls(float lowest) const {
+    std::map<float, Ring> out;
+    Ring hull;
+    for (long k = gridIndexAbove(hangY_ + 1e-3f) - 1; gridY(k) >= lowest - levelSpacingMm; --k) {
+      const float y = gridY(k);
+      Ring base = trunkBase(sectionAt(y), y);
+      base.insert(base.end(), hull.begin(), hull.end());
+      if (base.size() >= 3) hull = resampleRing(body::convexHull(std::move(base)), sectionEdgeMm);
+      if (!hull.empty()) out[y] = hull;
+    }
+    return out;
+  }
+
+  // Every control point within reach of the body: a point dragged metres away would make a garment
+  // of millions of triangles.
+  Status withinReach() const {
+    const AxisAlignedBox box = form_.surface().mesh.bounds();
+    for (std::size_t i = 0; i < outline_.curves.size(); ++i)
+      for (std::size_t k = 0; k < outline_.curves[i].spline.controls.size(); ++k) {
+        const Point2& p = outline_.curves[i].spline.controls[k];
+        if (p.x() < box.min.x() - reachMm || p.x() > box.max.x() + reachMm || p.y() < box.min.y() - 100 || p.y() > box.max.y() + 100)
+          return fail(ErrorCode::InvalidInput,
+                      fmt::format("control point {}:{} ({} {}) at ({:.0f}, {:.0f}) is out of the body's reach: an outline stays within {:.0f} mm of "
+                                  "the body's sides, and between its feet and its crown",
+                                  i, k, segmentName(outline_.curves[i].segment), roleName(outline_.curves[i].role), p.x(), p.y(), reachMm));
+      }
+    return {};
+  }
+
+  // The trunk's section at y, its hollows spanned: one contour, shaped by the tension; the legs
+  // below the crotch, or a contour in pieces, by their hull.
   Ring trunkBase(const std::vector<PartContour>& section, float y) const {
     std::vector<const PartContour*> trunk;
     for (const PartContour& c : section)
@@ -376,6 +419,7 @@ class SketchBuilder {
   std::vector<std::vector<Point2>> sampled_;  // per curve
   std::array<std::vector<Point2>, 2> trunkSides_;  // the trunk's low and high sides, sampled (empty where not drawn)
   std::vector<Sleeve> sleeves_;
+  mutable std::map<float, std::vector<PartContour>> sections_;
   float bottom_ = 0, top_ = 0, hangY_ = 0, flareStart_ = 0, flareFull_ = 0;
 };
 

@@ -24,6 +24,11 @@ constexpr float farthestMm = 250;        // from the body, for a piece to belong
 constexpr float alongWithin = std::numbers::pi_v<float> * 45 / 180;  // of a segment's axis, for a side
 constexpr float sameAxisWithin = std::numbers::pi_v<float> * 30 / 180;  // for a side to prefer that segment
 constexpr float gridMm = 5;              // grouped pieces are sampled this often along the curve
+constexpr float longestSketchMm = 500000;  // all strokes together, 100,000 samples: a coat's outline is about 5 m
+
+// Control points as garment.json keeps them, to a hundredth of a millimetre: an outline edited
+// in memory and one read back after a restart are the same outline.
+Point2 roundedToStored(const Point2& p) { return {std::round(p.x() * 100) / 100, std::round(p.y() * 100) / 100}; }
 
 struct Piece {
   std::size_t stroke = 0;
@@ -36,12 +41,18 @@ float lengthOf(const std::vector<Point2>& line) {
   return l;
 }
 
-// Evenly spaced along the stroke, after thinning it to points a quarter step apart: a dense,
-// jittery stroke (a pen digitiser's) would otherwise measure many times its length.
-std::vector<Point2> resampled(const std::vector<Point2>& input, float step) {
-  std::vector<Point2> out, points;
+// The stroke's points at least `minimum` apart: a dense, jittery stroke (a pen digitiser's)
+// would otherwise measure many times its length.
+std::vector<Point2> thinned(const std::vector<Point2>& input, float minimum) {
+  std::vector<Point2> points;
   for (const Point2& p : input)
-    if (points.empty() || (p - points.back()).norm() >= 0.25f * step) points.push_back(p);
+    if (points.empty() || (p - points.back()).norm() >= minimum) points.push_back(p);
+  return points;
+}
+
+// Evenly spaced along a thinned stroke.
+std::vector<Point2> resampled(const std::vector<Point2>& points, float step) {
+  std::vector<Point2> out;
   if (points.empty()) return out;
   out.push_back(points.front());
   float carried = 0;
@@ -151,9 +162,20 @@ class Recogniser {
   Recogniser(const Sketch& sketch, const DressForm& form) : sketch_(sketch), form_(form), body_(FrontProfile::of(form)) {}
 
   Result<SketchOutline> run() {
-    SketchOutline outline{sketch_.category, 0.8f, {}, {}};
+    SketchOutline outline;
+    outline.category = sketch_.category;
     notes_ = &outline.notes;
-    for (std::size_t s = 0; s < sketch_.strokes.size(); ++s) cut(s);
+    std::vector<std::vector<Point2>> strokes;
+    float length = 0;
+    for (const Stroke& s : sketch_.strokes) {
+      strokes.push_back(thinned(s.points, 0.25f * strokeStepMm));
+      length += lengthOf(strokes.back());
+    }
+    // Checked before resampling: the frame's diagonal drawn back and forth would be billions of samples.
+    if (length > longestSketchMm)
+      return fail(ErrorCode::InvalidInput, fmt::format("the strokes are {:.0f} m long in all: no garment's outline is longer than {:.0f} m",
+                                                       length / 1000, longestSketchMm / 1000));
+    for (std::size_t s = 0; s < strokes.size(); ++s) cut(s, strokes[s]);
     for (const Piece& piece : pieces_) place(piece);
     giveShouldersToSleeves();
     // An edge across the trunk is its top when above the middle of what its sides span.
@@ -187,6 +209,8 @@ class Recogniser {
       const bool inner = !side || std::ranges::any_of(group.pieces, [&](const Piece* p) { return insideFraction(body_, key.first, p->points) > 0.5f; });
       outline.curves.push_back({key.first, key.second, inner, std::move(*spline)});
     }
+    for (SketchCurve& c : outline.curves)
+      for (Point2& p : c.spline.controls) p = roundedToStored(p);
     return outline;
   }
 
@@ -203,8 +227,8 @@ class Recogniser {
     return m;
   }
 
-  void cut(std::size_t s) {
-    const std::vector<Point2> line = resampled(sketch_.strokes[s].points, strokeStepMm);
+  void cut(std::size_t s, const std::vector<Point2>& stroke) {
+    const std::vector<Point2> line = resampled(stroke, strokeStepMm);
     if (lengthOf(line) < dotMm) {
       notes_->push_back(fmt::format("stroke {} is a dot, not a line", s));
       return;
@@ -331,15 +355,16 @@ std::string_view roleName(CurveRole role) {
 
 Result<SketchOutline> recogniseSketch(const Sketch& sketch, const DressForm& form) { return Recogniser(sketch, form).run(); }
 
-Status moveControlPoint(SketchOutline& outline, std::size_t curve, std::size_t point, const Point2& to) {
-  if (curve >= outline.curves.size())
-    return fail(ErrorCode::InvalidInput, fmt::format("curve {} does not exist: the outline has {} curves", curve, outline.curves.size()));
-  std::vector<Point2>& controls = outline.curves[curve].spline.controls;
-  if (point >= controls.size())
-    return fail(ErrorCode::InvalidInput, fmt::format("curve {} has no control point {}: it has {}", curve, point, controls.size()));
-  if (!to.allFinite() || to.cwiseAbs().maxCoeff() > maxSketchCoordinateMm)
-    return fail(ErrorCode::InvalidInput, fmt::format("control point {}:{} cannot move to ({}, {}): outside the sketch's frame", curve, point, to.x(), to.y()));
-  controls[point] = to;
+Status moveControlPoint(SketchOutline& outline, const ControlPointMove& move) {
+  if (move.curve >= outline.curves.size())
+    return fail(ErrorCode::InvalidInput, fmt::format("curve {} does not exist: the outline has {} curves", move.curve, outline.curves.size()));
+  std::vector<Point2>& controls = outline.curves[move.curve].spline.controls;
+  if (move.point >= controls.size())
+    return fail(ErrorCode::InvalidInput, fmt::format("curve {} has no control point {}: it has {}", move.curve, move.point, controls.size()));
+  if (!move.to.allFinite() || move.to.cwiseAbs().maxCoeff() > maxSketchCoordinateMm)
+    return fail(ErrorCode::InvalidInput,
+                fmt::format("control point {}:{} cannot move to ({}, {}): outside the sketch's frame", move.curve, move.point, move.to.x(), move.to.y()));
+  controls[move.point] = roundedToStored(move.to);
   return {};
 }
 

@@ -154,8 +154,7 @@ Result<GarmentService::Cut> GarmentService::sketchCut(Dressing& dressing, const 
     outline = *(*stored)->sketch;
   }
   for (std::size_t i = 0; i < request.moves.size(); ++i) {
-    const ControlMove& m = request.moves[i];
-    if (Status s = garment::moveControlPoint(outline, m.curve, m.point, m.to); !s) return fail(s.error().context(fmt::format("moves[{}]", i)));
+    if (Status s = garment::moveControlPoint(outline, request.moves[i]); !s) return fail(s.error().context(fmt::format("moves[{}]", i)));
   }
   if (request.tension) {
     if (Status s = checkTension(*request.tension); !s) return fail(s.error());

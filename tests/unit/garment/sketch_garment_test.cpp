@@ -190,6 +190,8 @@ TEST(SketchedSkirt, FlaresAllRoundBelowTheHipsAsDrawn) {
   EXPECT_GT(hemDepth, hipDepth + 100) << "depth at the hips " << hipDepth << ", near the hem " << hemDepth;
 }
 
+constexpr float levelSpacingForTests = 20;  // the builder's grid of levels
+
 // Vertices of `a` that are not on the surface of `b` (within `tolerance`), and their heights.
 std::vector<float> movedHeights(const TriangleMesh& a, const TriangleMesh& b, float tolerance) {
   const auto distance = MeshDistanceQuery::create(b).value();
@@ -208,7 +210,7 @@ TEST(SketchEdit, MovingOneControlPointChangesOnlyTheGarmentWithinItsSegmentsReac
   ASSERT_GE(k, 2u);
   SketchOutline after = before;
   const Point2 from = side->spline.controls[k];
-  ASSERT_TRUE(moveControlPoint(after, curve, k, from + Point2(-40, 0)));
+  ASSERT_TRUE(moveControlPoint(after, {curve, k, from + Point2(-40, 0)}));
   // A Cardinal spline's point moves the four segments about it: from two points above to two below.
   const float reachHigh = side->spline.controls[k - 2].y(), reachLow = side->spline.controls[k + 2].y();
 
@@ -222,6 +224,24 @@ TEST(SketchEdit, MovingOneControlPointChangesOnlyTheGarmentWithinItsSegmentsReac
   const FittedGarment fineBefore = fitSketch(*b.form, before).value(), fineAfter = fitSketch(*b.form, after).value();
   for (float y : movedHeights(fineAfter.garment.mesh, fineBefore.garment.mesh, 0.5f))
     EXPECT_TRUE(y > reachLow - 20 && y < reachHigh + 20) << "a refined vertex at " << y << " moved";
+}
+
+// A cuff's control point moved down: the sleeve ends lower, and nothing but that sleeve's end
+// changes -- not the garment's body, which hangs from the bust whatever the sleeves do.
+TEST(SketchEdit, MovingACuffChangesOnlyThatSleevesEnd) {
+  test::FittingBody& b = fittingBody("mh_male_average");
+  const SketchOutline before = outlineOf(b, SketchCategory::Coat);
+  const auto cuff = std::ranges::find_if(before.curves, [](const SketchCurve& c) { return c.segment == SketchSegment::LeftArm && c.role == CurveRole::BottomEdge; });
+  ASSERT_NE(cuff, before.curves.end());
+  SketchOutline after = before;
+  const std::size_t curve = std::size_t(cuff - before.curves.begin()), k = cuff->spline.controls.size() / 2;
+  ASSERT_TRUE(moveControlPoint(after, {curve, k, cuff->spline.controls[k] + Point2(0, 60)}));
+  const SketchGarment a = makeSketchGarment(*b.form, before).value(), c = makeSketchGarment(*b.form, after).value();
+  ASSERT_EQ(a.sleeveEnds.size(), 2u);
+  const float highest = std::max(std::ranges::max(a.sleeveEnds), std::ranges::max(c.sleeveEnds)) + levelSpacingForTests;
+  const std::vector<float> moved = movedHeights(c.garment.mesh, a.garment.mesh, 0.01f);
+  ASSERT_FALSE(moved.empty()) << "the cuff moved nothing";
+  for (float y : moved) EXPECT_LT(y, highest) << "a vertex at " << y << " mm moved";
 }
 
 TEST(SketchTension, SpansTheBodysHollowsAsTautAsItSays) {
@@ -367,10 +387,10 @@ TEST(SketchRecognition, PointsFarNoisierThanTheyAreDenseAreRefusedAsScribbles) {
 TEST(SketchEdit, BadMovesAreRefused) {
   test::FittingBody& b = fittingBody("mh_female_average");
   SketchOutline o = outlineOf(b, SketchCategory::Skirt);
-  EXPECT_FALSE(moveControlPoint(o, o.curves.size(), 0, {0, 900}));
-  EXPECT_FALSE(moveControlPoint(o, 0, o.curves[0].spline.controls.size(), {0, 900}));
-  EXPECT_FALSE(moveControlPoint(o, 0, 0, {std::nanf(""), 900}));
-  EXPECT_FALSE(moveControlPoint(o, 0, 0, {0, 1e7f}));
+  EXPECT_FALSE(moveControlPoint(o, {o.curves.size(), 0, {0, 900}}));
+  EXPECT_FALSE(moveControlPoint(o, {0, o.curves[0].spline.controls.size(), {0, 900}}));
+  EXPECT_FALSE(moveControlPoint(o, {0, 0, {std::nanf(""), 900}}));
+  EXPECT_FALSE(moveControlPoint(o, {0, 0, {0, 1e7f}}));
   EXPECT_FALSE(fitSketch(*b.form, o, 4));
 }
 

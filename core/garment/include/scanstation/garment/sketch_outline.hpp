@@ -54,12 +54,19 @@ inline constexpr float controlSpacingMm = 40;  // between a fitted curve's contr
 // body), saying what was found in each stroke.
 Result<SketchOutline> recogniseSketch(const Sketch& sketch, const DressForm& form);
 
-// Moves one control point (6.7); fails on a curve or point that does not exist or a position that is
-// not finite or outside the sketch's frame.
-Status moveControlPoint(SketchOutline& outline, std::size_t curve, std::size_t point, const body::Point2& to);
+// One control point of an outline moved (6.7): which curve, which of its points, and where to
+// (front view, mm).
+struct ControlPointMove {
+  std::size_t curve = 0, point = 0;
+  body::Point2 to{0, 0};
+};
 
-// The curve as a polyline about 2 mm apart, and where it crosses a horizontal (sides) or vertical
-// (edges) line: the outermost crossing of a side, the mean of an edge's.
+// Fails on a curve or point that does not exist or a position that is not finite or outside the
+// sketch's frame. (How far from the body an outline may reach is the garment builder's to say.)
+Status moveControlPoint(SketchOutline& outline, const ControlPointMove& move);
+
+// Where a curve, sampled as a polyline, is at height y: a side's outermost crossing of that level;
+// and an edge's mean height between two x.
 std::optional<float> sideAt(const std::vector<body::Point2>& polyline, CurveRole role, float y);
 std::optional<float> edgeHeight(const std::vector<body::Point2>& polyline, float xLow, float xHigh);
 

@@ -21,6 +21,7 @@
 #include "scanstation/body/section.hpp"
 #include "scanstation/garment/garment_library.hpp"
 #include "scanstation/garment/pattern.hpp"
+#include "scanstation/garment/sketch_outline.hpp"
 #include "scanstation/garment/sketch_strokes.hpp"
 #include "scanstation/io/scene_export.hpp"
 #include "scanstation/server/event_bus.hpp"
@@ -28,11 +29,7 @@
 
 namespace scanstation::server {
 
-// One control point of a sketched garment's outline moved (curve and point index, front view, mm).
-struct ControlMove {
-  std::size_t curve = 0, point = 0;
-  body::Point2 to;
-};
+using ControlMove = garment::ControlPointMove;
 
 // What a client asks of a garment. A pattern garment: the pattern (when making it), parameter
 // values, and length strokes (edge name -> front-view polyline, body millimetres), which set their
