@@ -185,9 +185,16 @@ int runSketch(const SketchArguments& args) {
   auto outline = outlineOf(args, *form);
   if (!outline) return reportError("sketch", outline.error().message);
   if (args.tension) outline->tension = *args.tension;
+  // An edit is worn over what the garment it edits was worn over, unless told otherwise.
+  std::optional<std::filesystem::path> layerOver = args.layerOver;
+  if (args.edit && !layerOver) {
+    auto record = garment::readGarmentRecord(*args.edit);
+    if (!record) return reportError("sketch", record.error().message);
+    if (record->wornOver) layerOver = *record->wornOver;
+  }
   std::optional<garment::Garment> under;
-  if (args.layerOver) {
-    auto loaded = garment::readGarment(*args.layerOver);
+  if (layerOver) {
+    auto loaded = garment::readGarment(*layerOver);
     if (!loaded) return reportError("sketch", loaded.error().message);
     under = std::move(*loaded);
   }
@@ -196,7 +203,7 @@ int runSketch(const SketchArguments& args) {
 
   auto out = StagingDirectory::create(args.out);
   if (!out) return reportError("sketch", out.error().message);
-  const garment::GarmentRecord record{args.body.string(), args.layerOver ? std::optional(args.layerOver->string()) : std::nullopt};
+  const garment::GarmentRecord record{args.body.string(), layerOver ? std::optional(layerOver->string()) : std::nullopt};
   if (Status s = garment::writeGarmentFiles(fitted->garment, record, out->path()); !s) return reportError("sketch", s.error().message);
   if (Status s = writeScene(out->path(), body->stored.surface, under ? &*under : nullptr, fitted->garment); !s)
     return reportError("sketch", s.error().message);

@@ -4,6 +4,45 @@
 
 namespace scanstation {
 
+namespace {
+
+// Finds where and why a text is not JSON. nlohmann's DOM parser, asked not to throw, only says
+// that it failed; the SAX parser reports the byte offset and the reason.
+struct JsonErrorFinder final : nlohmann::json::json_sax_t {
+  std::size_t byte = 0;
+  std::string reason;
+
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return true; }
+  bool key(string_t&) override { return true; }
+  bool end_object() override { return true; }
+  bool start_array(std::size_t) override { return true; }
+  bool end_array() override { return true; }
+  bool parse_error(std::size_t position, const std::string&, const nlohmann::json::exception& e) override {
+    byte = position;
+    reason = e.what();
+    // Drop nlohmann's "[json.exception.parse_error.101] " tag: the operator needs the words after it.
+    if (const auto end = reason.find("] "); reason.starts_with("[json.exception.") && end != std::string::npos) reason.erase(0, end + 2);
+    return false;
+  }
+};
+
+}  // namespace
+
+Result<nlohmann::json> parseJson(std::string_view text) {
+  nlohmann::json doc = nlohmann::json::parse(text.begin(), text.end(), nullptr, false);
+  if (!doc.is_discarded()) return doc;
+  JsonErrorFinder finder;
+  nlohmann::json::sax_parse(text.begin(), text.end(), &finder);
+  return fail(ErrorCode::InvalidInput, "not valid JSON at byte " + std::to_string(finder.byte) + ": " + finder.reason);
+}
+
 Result<JsonFields> JsonFields::of(const nlohmann::json& value, std::string path) {
   if (!value.is_object()) return fail(ErrorCode::InvalidInput, (path.empty() ? "document" : path) + ": must be an object");
   return JsonFields(&value, std::move(path));

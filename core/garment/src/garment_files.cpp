@@ -65,16 +65,28 @@ Result<SketchOutline> outlineFromJson(const JsonFields& sketch) {
     auto controls = c->array("controls");
     if (!controls) return fail(controls.error());
     curve.segment = *segment, curve.role = *role;
-    curve.inner = (*(*curves)[i]).value("inner", false);
+    const nlohmann::json& inner = (*(*curves)[i])["inner"];
+    if (!inner.is_boolean()) return fail(ErrorCode::InvalidInput, c->pathOf("inner") + ": must be true or false");
+    curve.inner = inner.get<bool>();
+    if (!(*splineTension >= 0 && *splineTension <= 1)) return fail(ErrorCode::InvalidInput, c->pathOf("spline_tension") + ": must be from 0 to 1");
     curve.spline.tension = float(*splineTension);
     for (std::size_t k = 0; k < controls->size(); ++k) {
       const nlohmann::json& p = *(*controls)[k];
-      if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
-        return fail(ErrorCode::InvalidInput, fmt::format("{}.controls[{}]: must be [x, y]", c->path(), k));
+      const auto coordinate = [&](std::size_t j) { return p.is_array() && p.size() == 2 && p[j].is_number() && std::abs(p[j].get<double>()) <= maxSketchCoordinateMm; };
+      if (!coordinate(0) || !coordinate(1))
+        return fail(ErrorCode::InvalidInput, fmt::format("{}.controls[{}]: must be [x, y], each within {} mm", c->path(), k, maxSketchCoordinateMm));
       curve.spline.controls.emplace_back(p[0].get<float>(), p[1].get<float>());
     }
     if (curve.spline.controls.size() < 2) return fail(ErrorCode::InvalidInput, c->path() + ".controls: a curve needs two control points at least");
     out.curves.push_back(std::move(curve));
+  }
+  if (sketch.has("notes")) {
+    auto notes = sketch.array("notes");
+    if (!notes) return fail(notes.error());
+    for (std::size_t i = 0; i < notes->size(); ++i) {
+      if (!(*notes)[i]->is_string()) return fail(ErrorCode::InvalidInput, fmt::format("{}[{}]: must be a string", sketch.pathOf("notes"), i));
+      out.notes.push_back((*notes)[i]->get<std::string>());
+    }
   }
   return out;
 }
@@ -148,6 +160,25 @@ Result<Garment> readGarment(const std::filesystem::path& dir) {
   garment.mesh = std::move(surface->mesh);
   garment.faceParts = std::move(surface->faceParts);
   return garment;
+}
+
+Result<GarmentRecord> readGarmentRecord(const std::filesystem::path& dir) {
+  const std::filesystem::path jsonPath = dir / "garment.json";
+  auto text = readFile(jsonPath);
+  if (!text) return fail(text.error());
+  auto doc = parseJson(*text);
+  if (!doc) return fail(doc.error().context(jsonPath.string()));
+  auto fields = JsonFields::of(*doc, "");
+  if (!fields) return fail(fields.error().context(jsonPath.string()));
+  auto body = fields->string("body");
+  if (!body) return fail(body.error().context(jsonPath.string()));
+  GarmentRecord record{*body, std::nullopt};
+  if (fields->has("worn_over") && !(*doc)["worn_over"].is_null()) {
+    auto over = fields->string("worn_over");
+    if (!over) return fail(over.error().context(jsonPath.string()));
+    record.wornOver = *over;
+  }
+  return record;
 }
 
 }  // namespace scanstation::garment

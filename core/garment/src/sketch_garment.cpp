@@ -136,7 +136,9 @@ class SketchBuilder {
     }
     auto woven = weaveParts(levels, name());
     if (!woven) return fail(woven.error());
-    const std::vector<Strap> straps = strapsDrawn();
+    auto drawnStraps = strapsDrawn(profile);
+    if (!drawnStraps) return fail(drawnStraps.error());
+    const std::vector<Strap>& straps = *drawnStraps;
     if (!straps.empty()) {
       std::vector<std::uint32_t> topRing;
       for (std::uint32_t v = 0; v < woven->vertexLevels.size(); ++v)
@@ -205,19 +207,21 @@ class SketchBuilder {
     }
   }
 
-  // Each shoulder's strap, between its drawn edges (one edge drawn: a strap 30 mm wide about it);
-  // only on a garment without sleeves.
-  std::vector<Strap> strapsDrawn() const {
+  // Each shoulder's strap, between its drawn edges, either side of the trunk's axis (one edge
+  // drawn, or two closer than 20 mm: a strap 30 mm wide about them); only on a garment without
+  // sleeves. Straps that overlap are refused.
+  Result<std::vector<Strap>> strapsDrawn(const FrontProfile& profile) const {
     std::vector<Strap> out;
     if (!sleeves_.empty()) return out;
-    for (int side : {-1, 1}) {
+    const float middle = profile.axisX(SketchSegment::Trunk, top_);
+    for (bool low : {true, false}) {
       float lo = 1e30f, hi = -1e30f;
       for (std::size_t i = 0; i < outline_.curves.size(); ++i) {
         if (outline_.curves[i].role != CurveRole::Strap) continue;
         const std::vector<Point2>& line = sampled_[i];
         float mean = 0;
         for (const Point2& p : line) mean += p.x() / float(line.size());
-        if ((mean < 0) != (side < 0)) continue;
+        if ((mean < middle) != low) continue;
         for (const Point2& p : line)
           if (p.y() > top_) lo = std::min(lo, p.x()), hi = std::max(hi, p.x());
       }
@@ -225,6 +229,8 @@ class SketchBuilder {
       if (hi - lo < 20) lo = 0.5f * (lo + hi) - 15, hi = lo + 30;
       out.push_back({lo, hi});
     }
+    if (out.size() == 2 && out[0].xHigh >= out[1].xLow)
+      return fail(ErrorCode::InvalidInput, fmt::format("the two straps overlap, at x {:.0f} to {:.0f} mm: draw one over each shoulder", out[1].xLow, out[0].xHigh));
     return out;
   }
 
@@ -265,7 +271,8 @@ class SketchBuilder {
   }
 
   // The grid's levels in [low, high], and the keys exactly; a grid level within a quarter spacing
-  // of a key gives way to it.
+  // of a key gives way to it. (Not part_weave's levelsBetween, which spaces levels evenly between
+  // the keys: that would move every level when an edit moves an edge.)
   std::vector<float> gridLevels(float low, float high, std::vector<float> keys) const {
     std::erase_if(keys, [&](float y) { return y < low || y > high; });
     std::vector<float> out = keys;

@@ -16,38 +16,6 @@ namespace {
 constexpr std::string_view formatName = "scanstation-strokes";
 constexpr std::array<std::string_view, 4> categoryNames = {"coat", "skirt", "dress", "top"};
 
-// Finds where and why a text is not JSON. nlohmann's DOM parser, asked not to throw, only says
-// that it failed; the SAX parser reports the byte offset and the reason.
-struct JsonErrorFinder final : nlohmann::json::json_sax_t {
-  std::size_t byte = 0;
-  std::string reason;
-
-  bool null() override { return true; }
-  bool boolean(bool) override { return true; }
-  bool number_integer(number_integer_t) override { return true; }
-  bool number_unsigned(number_unsigned_t) override { return true; }
-  bool number_float(number_float_t, const string_t&) override { return true; }
-  bool string(string_t&) override { return true; }
-  bool binary(binary_t&) override { return true; }
-  bool start_object(std::size_t) override { return true; }
-  bool key(string_t&) override { return true; }
-  bool end_object() override { return true; }
-  bool start_array(std::size_t) override { return true; }
-  bool end_array() override { return true; }
-  bool parse_error(std::size_t position, const std::string&, const nlohmann::json::exception& e) override {
-    byte = position;
-    reason = e.what();
-    // Drop nlohmann's "[json.exception.parse_error.101] " tag: the operator needs the words after it.
-    if (const auto end = reason.find("] "); reason.starts_with("[json.exception.") && end != std::string::npos) reason.erase(0, end + 2);
-    return false;
-  }
-};
-
-Error notJson(std::string_view text) {
-  JsonErrorFinder finder;
-  nlohmann::json::sax_parse(text.begin(), text.end(), &finder);
-  return Error{ErrorCode::InvalidInput, fmt::format("not valid JSON at byte {}: {}", finder.byte, finder.reason)};
-}
 
 Error at(const std::string& path, const std::string& what) { return Error{ErrorCode::InvalidInput, path + ": " + what}; }
 
@@ -62,7 +30,8 @@ Result<body::Point2> readPoint(const nlohmann::json& value) {
   return body::Point2(float(x), float(y));
 }
 
-// An optional per-point array ("t" or "pressure"): empty when absent, else one finite number per point.
+// An optional per-point array ("t" or "pressure"): empty when absent, else one number per point,
+// finite as a float (a time of 1e300 ms would read back as infinity).
 Result<std::vector<float>> readPerPoint(const JsonFields& fields, const std::string& key, std::size_t pointCount) {
   if (!fields.has(key)) return std::vector<float>{};
   auto items = fields.array(key);
@@ -73,7 +42,8 @@ Result<std::vector<float>> readPerPoint(const JsonFields& fields, const std::str
   values.reserve(items->size());
   for (std::size_t i = 0; i < items->size(); ++i) {
     const nlohmann::json& item = *(*items)[i];
-    if (!item.is_number() || !std::isfinite(item.get<double>())) return fail(at(fmt::format("{}[{}]", path, i), "must be a finite number"));
+    if (!item.is_number() || !(std::abs(item.get<double>()) <= double(std::numeric_limits<float>::max())))
+      return fail(at(fmt::format("{}[{}]", path, i), "must be a finite number"));
     values.push_back(float(item.get<double>()));
   }
   return values;
@@ -140,8 +110,9 @@ Result<SketchCategory> categoryFromName(std::string_view name) {
 }
 
 Result<Sketch> parseSketch(std::string_view text) {
-  const nlohmann::json doc = nlohmann::json::parse(text.begin(), text.end(), nullptr, false);
-  if (doc.is_discarded()) return fail(notJson(text));
+  auto parsed = parseJson(text);
+  if (!parsed) return fail(parsed.error());
+  const nlohmann::json& doc = *parsed;
   auto fields = JsonFields::of(doc, "");
   if (!fields) return fail(fields.error());
   auto format = fields->string("format");

@@ -117,13 +117,16 @@ class Sewing {
   }
 
   // A boundary node on the ring's edge `i` at `t` along it: the edge's one triangle is split in two.
-  std::uint32_t interpolate(std::size_t i, float t) {
+  std::optional<std::uint32_t> interpolate(std::size_t i, float t) {
     const std::uint32_t a = ring_[i], b = ring_[(i + 1) % ring_.size()];
     const std::uint32_t v = std::uint32_t(g_.mesh.vertices.size());
     g_.mesh.vertices.push_back(g_.mesh.vertices[a] + t * (g_.mesh.vertices[b] - g_.mesh.vertices[a]));
     g_.vertexLevels.push_back(g_.vertexLevels[a]);
-    const bool forward = owner_.contains({a, b});
-    const std::size_t tri = forward ? owner_.at({a, b}) : owner_.at({b, a});
+    auto owner = owner_.find({a, b});
+    const bool forward = owner != owner_.end();
+    if (!forward) owner = owner_.find({b, a});
+    if (owner == owner_.end()) return std::nullopt;  // not an edge of the ring any more
+    const std::size_t tri = owner->second;
     auto& corners = g_.mesh.triangles[tri];
     const std::uint32_t from = forward ? a : b, to = forward ? b : a;
     const std::uint32_t apex = corners[0] != from && corners[0] != to ? corners[0] : corners[1] != from && corners[1] != to ? corners[1] : corners[2];
@@ -223,7 +226,9 @@ Status sewStraps(WovenParts& g, const std::vector<std::uint32_t>& topRing, float
       for (bool isFront : {true, false}) {
         auto at = ringCrossing(g.mesh, sewing.ring(), x, isFront, middleZ);
         if (!at) return fail(ErrorCode::InvalidInput, fmt::format("the strap's edge at x {:.0f} mm does not cross the garment's top edge", x));
-        (isFront ? front : back)[std::size_t(e)] = sewing.interpolate(at->first, at->second);
+        const auto node = sewing.interpolate(at->first, at->second);
+        if (!node) return fail(ErrorCode::InvalidInput, fmt::format("the strap's edge at x {:.0f} mm meets another strap on the top edge", x));
+        (isFront ? front : back)[std::size_t(e)] = *node;
       }
     }
     // Rows 1 to rows - 2 of the strip are its own; its first and last rows are the ring's.

@@ -122,7 +122,7 @@ Result<const garment::Garment*> GarmentService::fitted(Dressing& dressing, const
 Result<GarmentService::Cut> GarmentService::patternCut(const Dressing& dressing, const GarmentRow& row, garment::Parameters base,
                                                       const GarmentRequest& request) const {
   if (request.sketch || !request.moves.empty() || request.tension || request.density)
-    return fail(ErrorCode::Unsupported,
+    return fail(ErrorCode::InvalidInput,
                 "a " + row.pattern + " from the library takes params and strokes; moves, tension and density are a sketched garment's");
   auto spec = garment::findGarment(row.pattern);
   if (!spec) return fail(spec.error().context("pattern"));
@@ -139,7 +139,7 @@ Result<GarmentService::Cut> GarmentService::patternCut(const Dressing& dressing,
 
 Result<GarmentService::Cut> GarmentService::sketchCut(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request) {
   if (!request.parameters.empty() || !request.strokes.empty())
-    return fail(ErrorCode::Unsupported,
+    return fail(ErrorCode::InvalidInput,
                 "a sketched garment takes moves of its control points, tension and density; params and strokes are a library pattern's");
   garment::SketchOutline outline;
   if (request.sketch) {

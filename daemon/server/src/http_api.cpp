@@ -4,12 +4,14 @@
 #include <sys/socket.h>
 #include <spdlog/spdlog.h>
 
+#include <limits>
 #include <map>
 #include <regex>
 #include <set>
 #include <thread>
 
 #include "scanstation/common/files.hpp"
+#include "scanstation/common/json_fields.hpp"
 #include "scanstation/common/logging.hpp"
 #include "scanstation/io/recording.hpp"
 #include "scanstation/server/access.hpp"
@@ -78,18 +80,17 @@ HttpError statusError(int status, const Request& req) {
 }
 
 // A garment request the library refuses (an unknown pattern or parameter, a value out of range,
-// a stroke that misses the body) is well-formed but cannot be made: 422, with what was wrong.
-// A change of the other kind of garment's (moves of a pattern garment, params of a sketched one)
-// is a request that does not fit the garment at all: 400.
+// a stroke that misses the body, a change of the other kind of garment's: moves of a pattern
+// garment, params of a sketched one) is well-formed but cannot be made: 422, with what was wrong.
 HttpError garmentError(const Error& error) {
   if (error.code == ErrorCode::InvalidInput) return {422, "invalid_garment", error.message};
-  if (error.code == ErrorCode::Unsupported) return {400, "bad_request", error.message};
   return httpError(error);
 }
 
 // [x, y], or nothing when it is not a pair of numbers (the caller says where it was).
 std::optional<body::Point2> pointFromJson(const nlohmann::json& p) {
-  if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) return std::nullopt;
+  const auto coordinate = [&](std::size_t i) { return p[i].is_number() && std::abs(p[i].get<double>()) <= double(std::numeric_limits<float>::max()); };
+  if (!p.is_array() || p.size() != 2 || !coordinate(0) || !coordinate(1)) return std::nullopt;
   return body::Point2(p[0].get<float>(), p[1].get<float>());
 }
 
@@ -143,8 +144,10 @@ enum class GarmentBody { New, Change };
 // for a sketched one. Each field optional here (the handler and the service say which they need);
 // a malformed one is a 400.
 Result<GarmentRequest> garmentRequestFromJson(const std::string& text, GarmentBody kind) {
-  const nlohmann::json body = nlohmann::json::parse(text, nullptr, false);
-  if (body.is_discarded() || !body.is_object())
+  auto parsed = parseJson(text);
+  if (!parsed) return fail(parsed.error().context("the body"));
+  const nlohmann::json& body = *parsed;
+  if (!body.is_object())
     return fail(ErrorCode::InvalidInput, "the body must be a JSON object: {\"pattern\": NAME, \"params\": {...}} or {\"strokes\": {...}}");
   const bool sketchDocument = kind == GarmentBody::New && !body.contains("pattern");
   GarmentRequest request;

@@ -172,7 +172,7 @@ TEST_F(DaemonGarments, RefusesBadGarmentRequestsSayingWhatIsWrong) {
                                          {R"({"pattern": "t_shirt", "strokes": {"hem": [1000]}})", 400, "strokes.hem"},
                                          {R"({"params": {}})", 400, "pattern"},
                                          {R"({"pattern": "t_shirt", "colour": "red"})", 400, "colour"},
-                                         {"{not json", 400, "JSON object"}}) {
+                                         {"{not json", 400, "not valid JSON at byte 3"}}) {
     auto r = post(c.body);
     ASSERT_TRUE(r) << c.body;
     EXPECT_EQ(r->status, c.status) << c.body << " -> " << r->body;
@@ -413,6 +413,8 @@ TEST_F(DaemonSketches, RefusesBadSketchesAndChangesOfTheOtherKindSayingWhatIsWro
                                                   "strokes": [{"points": [[0, 1000], ["a", 900]]}]}})";
   const std::string hugePoint = R"({"strokes": {"format": "scanstation-strokes", "version": 1, "category": "skirt",
                                                 "strokes": [{"points": [[0, 1000], [1e999, 900]]}]}})";
+  const std::string farPoint = R"({"strokes": {"format": "scanstation-strokes", "version": 1, "category": "skirt",
+                                               "strokes": [{"points": [[0, 1000], [20000, 900]]}]}})";
   const std::string dot = R"({"strokes": {"format": "scanstation-strokes", "version": 1, "category": "skirt",
                                           "strokes": [{"points": [[0, 1000]]}]}})";
   struct Case {
@@ -424,12 +426,13 @@ TEST_F(DaemonSketches, RefusesBadSketchesAndChangesOfTheOtherKindSayingWhatIsWro
                                          {R"({"strokes": [[0, 1000], [10, 900]]})", 400, "strokes"},
                                          {json{{"strokes", wrongFormat}}.dump(), 400, "format"},
                                          {stringPoint, 400, "strokes[0].points[1]"},
-                                         {hugePoint, 400, ""},
+                                         {hugePoint, 400, "not valid JSON at byte"},
+                                         {farPoint, 400, "strokes[0].points[1]: [20000, 900] is beyond"},
                                          {dot, 422, "strokes"},
                                          {json{{"strokes", skirt_}, {"tension", 2}}.dump(), 422, "tension"},
                                          {json{{"strokes", skirt_}, {"density", 7}}.dump(), 422, "density"},
                                          {json{{"strokes", skirt_}, {"moves", "up"}}.dump(), 400, "moves"},
-                                         {R"({"pattern": "t_shirt", "tension": 0.5})", 400, "tension"},
+                                         {R"({"pattern": "t_shirt", "tension": 0.5})", 422, "tension"},
                                          {R"({"over": "0123456789abcdef"})", 400, "pattern or strokes"}}) {
     auto r = post(c.body);
     ASSERT_TRUE(r) << c.body;
@@ -442,19 +445,20 @@ TEST_F(DaemonSketches, RefusesBadSketchesAndChangesOfTheOtherKindSayingWhatIsWro
   ASSERT_EQ(shirt->status, 201) << shirt->body;
   auto movedShirt = patch(parse(shirt)["id"], R"({"moves": [{"curve": 0, "point": 0, "to": [0, 1000]}]})");
   ASSERT_TRUE(movedShirt);
-  EXPECT_EQ(movedShirt->status, 400) << movedShirt->body;
+  EXPECT_EQ(movedShirt->status, 422) << movedShirt->body;
   EXPECT_NE(movedShirt->body.find("moves"), std::string::npos) << movedShirt->body;
 
   auto skirt = post(json{{"strokes", skirt_}}.dump());
   ASSERT_TRUE(skirt);
   ASSERT_EQ(skirt->status, 201) << skirt->body;
   const std::string id = parse(skirt)["id"];
-  for (const Case& c : std::vector<Case>{{R"({"params": {"ease": 3}})", 400, "params"},
-                                         {R"({"strokes": {"hem": [[-150, 800], [150, 800]]}})", 400, "strokes"},
+  for (const Case& c : std::vector<Case>{{R"({"params": {"ease": 3}})", 422, "params"},
+                                         {R"({"strokes": {"hem": [[-150, 800], [150, 800]]}})", 422, "strokes"},
                                          {R"({"moves": [{"curve": 99, "point": 0, "to": [0, 900]}]})", 422, "curve 99"},
                                          {R"({"moves": [{"curve": 0, "point": 999, "to": [0, 900]}]})", 422, "point 999"},
                                          {R"({"moves": [{"curve": -1, "point": 0, "to": [0, 900]}]})", 400, "moves[0]"},
-                                         {R"({"moves": [{"curve": 0, "point": 0, "to": [0]}]})", 400, "moves[0]"}}) {
+                                         {R"({"moves": [{"curve": 0, "point": 0, "to": [0]}]})", 400, "moves[0]"},
+                                         {R"({"moves": [{"curve": 0, "point": 0, "to": [5000, 900]}]})", 422, "out of the body's reach"}}) {
     auto r = patch(id, c.body);
     ASSERT_TRUE(r) << c.body;
     EXPECT_EQ(r->status, c.status) << c.body << " -> " << r->body;

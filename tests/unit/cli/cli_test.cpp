@@ -296,6 +296,17 @@ TEST_F(Cli, SketchMakesAGarmentFromStrokesEditsItsControlPointsAndRefusesBadInpu
   EXPECT_NEAR(after.sketch->curves[0].spline.controls[2].x(), at.x() - 30, 0.01f);
   EXPECT_NEAR(after.sketch->curves[0].spline.controls[3].x(), before.sketch->curves[0].spline.controls[3].x(), 0.01f);
 
+  // A skirt over shorts, edited: the edit is still worn over the shorts.
+  const fs::path shorts = root_ / "shorts";
+  ASSERT_EQ(run("dress " + body.string() + " --garment shorts --out " + shorts.string()).exitCode, 0);
+  const fs::path over = root_ / "skirt-over";
+  ASSERT_EQ(run("sketch " + body.string() + " --strokes " + (kSource / "tests/data/sketches/skirt.json").string() + " --layer-over " + shorts.string() +
+                " --out " + over.string()).exitCode, 0);
+  const fs::path overEdited = root_ / "skirt-over-edited";
+  const CommandResult oe = run(fmt::format("sketch {} --edit {} --move 0:2={},{} --out {}", body.string(), over.string(), at.x() - 20, at.y(), overEdited.string()));
+  ASSERT_EQ(oe.exitCode, 0) << oe.output;
+  EXPECT_EQ(garment::readGarmentRecord(overEdited).value().wornOver, shorts.string());
+
   const std::string strokes = (kSource / "tests/data/malformed/strokes").string();
   const auto refused = [&](const std::string& arguments, const std::string& needle) {
     expectOneLineFailure(run("sketch " + body.string() + " " + arguments + " --out " + (root_ / "refused").string()), "sketch", needle);
@@ -310,9 +321,7 @@ TEST_F(Cli, SketchMakesAGarmentFromStrokesEditsItsControlPointsAndRefusesBadInpu
   refused("--strokes " + strokes + "/missing.json", "missing.json");
   refused("--edit " + skirt.string() + " --move 9:0=0,900", "curve 9 does not exist");
   refused("--edit " + skirt.string() + " --move 0:0=0", "expected CURVE:INDEX=X,Y");
-  const fs::path trousers = root_ / "pattern";
-  ASSERT_EQ(run("dress " + body.string() + " --garment shorts --out " + trousers.string()).exitCode, 0);
-  refused("--edit " + trousers.string() + " --move 0:0=0,900", "not a sketched garment");
+  refused("--edit " + shorts.string() + " --move 0:0=0,900", "not a sketched garment");
 }
 
 TEST_F(Cli, UsageErrorsExitNonZero) {

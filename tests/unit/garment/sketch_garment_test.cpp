@@ -85,6 +85,7 @@ TEST_P(SketchedGarmentOnBody, SilhouetteFollowsTheSketchedSides) {
     for (float y = std::max(end, curveLow) + 25; y <= highest; y += 10) levels.emplace_back(y, part);
     if (outer)
       for (float y = armpit + 40; y <= std::min(top, curveHigh) - 25; y += 10) levels.emplace_back(y, BodyPart::Torso);
+    std::size_t measured = 0;
     for (const auto& [y, p] : levels) {
       const auto drawn = sideAt(line, c.role, y);
       const auto made = frontExtentAt(fitted.garment, p, y);
@@ -94,9 +95,11 @@ TEST_P(SketchedGarmentOnBody, SilhouetteFollowsTheSketchedSides) {
       if (arm && !outer)
         if (const auto trunk = frontExtentAt(fitted.garment, BodyPart::Torso, y); trunk && *drawn > trunk->first - 10 && *drawn < trunk->second + 10) continue;
       const float d = std::abs((c.role == CurveRole::LowSide ? made->first : made->second) - *drawn);
-      sum += d, worst = std::max(worst, d), ++count;
+      sum += d, worst = std::max(worst, d), ++count, ++measured;
       EXPECT_LT(d, 10.0f) << segmentName(c.segment) << " " << roleName(c.role) << " at y " << y;
     }
+    // Every side long enough to measure is measured: a sleeve or a side missing from the garment fails.
+    if (levels.size() >= 8) EXPECT_GE(measured, levels.size() / 2) << segmentName(c.segment) << " " << roleName(c.role);
   }
   ASSERT_GT(count, 20u);
   EXPECT_LT(sum / float(count), 3.0f) << "mean over " << count << " levels; worst " << worst;
@@ -250,7 +253,7 @@ TEST(SketchTension, SpansTheBodysHollowsAsTautAsItSays) {
   taut.tension = 1, loose.tension = 0;
   const TriangleMesh tautMesh = makeSketchGarment(*b.form, taut).value().garment.mesh, looseMesh = makeSketchGarment(*b.form, loose).value().garment.mesh;
   // Over the shoulder blades and the armpits' creases: the taut garment's section is shorter (it
-  // spans the hollows as a tape does); nowhere is it inside the loose one's.
+  // spans the hollows as a tape does).
   const float y = b.levels.armpit + 40;
   float tautLength = 0, looseLength = 0;
   for (const body::Contour& c : body::meshSections(tautMesh).value()->section(body::SectionPlane::horizontal(y))) tautLength += body::perimeter(c.points);
@@ -392,6 +395,12 @@ TEST(SketchEdit, BadMovesAreRefused) {
   EXPECT_FALSE(moveControlPoint(o, {0, 0, {std::nanf(""), 900}}));
   EXPECT_FALSE(moveControlPoint(o, {0, 0, {0, 1e7f}}));
   EXPECT_FALSE(fitSketch(*b.form, o, 4));
+  // Within the frame but far out of the body's reach: refused by the builder, naming the point.
+  ASSERT_TRUE(moveControlPoint(o, {0, 1, {-4000, 900}}));
+  auto far = makeSketchGarment(*b.form, o);
+  ASSERT_FALSE(far);
+  EXPECT_NE(far.error().message.find("control point 0:1"), std::string::npos) << far.error().message;
+  EXPECT_NE(far.error().message.find("out of the body's reach"), std::string::npos) << far.error().message;
 }
 
 TEST(SketchFiles, TheOutlineIsWrittenAndReadBackWithTheGarment) {
@@ -403,13 +412,17 @@ TEST(SketchFiles, TheOutlineIsWrittenAndReadBackWithTheGarment) {
   const Garment read = readGarment(dir.path()).value();
   ASSERT_TRUE(read.sketch.has_value());
   EXPECT_EQ(read.sketch->category, SketchCategory::Dress);
+  EXPECT_FLOAT_EQ(read.sketch->tension, outline.tension);
+  EXPECT_EQ(read.sketch->notes, outline.notes);
   ASSERT_EQ(read.sketch->curves.size(), outline.curves.size());
   for (std::size_t i = 0; i < outline.curves.size(); ++i) {
     EXPECT_EQ(read.sketch->curves[i].segment, outline.curves[i].segment);
     EXPECT_EQ(read.sketch->curves[i].role, outline.curves[i].role);
+    EXPECT_EQ(read.sketch->curves[i].inner, outline.curves[i].inner);
+    EXPECT_FLOAT_EQ(read.sketch->curves[i].spline.tension, outline.curves[i].spline.tension);
     ASSERT_EQ(read.sketch->curves[i].spline.controls.size(), outline.curves[i].spline.controls.size());
     for (std::size_t k = 0; k < outline.curves[i].spline.controls.size(); ++k)
-      EXPECT_LT((read.sketch->curves[i].spline.controls[k] - outline.curves[i].spline.controls[k]).norm(), 0.01f);
+      EXPECT_EQ(read.sketch->curves[i].spline.controls[k], outline.curves[i].spline.controls[k]) << "kept as garment.json keeps them";
   }
 }
 

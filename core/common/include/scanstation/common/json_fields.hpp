@@ -6,11 +6,16 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "scanstation/common/error.hpp"
 
 namespace scanstation {
+
+// The JSON document in `text`, or where and why it is not JSON ("not valid JSON at byte 12:
+// syntax error while parsing value - invalid literal; last read: 'NaN'").
+Result<nlohmann::json> parseJson(std::string_view text);
 
 class JsonFields {
  public:

@@ -32,13 +32,14 @@ struct ShapeTension {
   float tension = 0.8f;
   int maxSteps = 400;
 
-  // A concave point bends less than this (per mm) when its motion stops.
+  // Concave points that bend more than this (per mm) are the ones that move.
   float curvatureThreshold() const;
 };
 
 // Moves the interested points -- those more concave than the threshold -- outward by their
 // curvature times a step each iteration, until none is left, or the energy of the ring's hollows
-// is down to what the threshold allows at every point, or maxSteps.
+// (the sum of their squared curvatures) is down to what the threshold would allow at every point
+// -- one sharp crease may then remain in an otherwise smooth ring -- or maxSteps.
 Ring fillHollows(Ring ring, const ShapeTension& tension);
 
 // Grows a ring outward, each point at its own constant speed, until it has travelled the

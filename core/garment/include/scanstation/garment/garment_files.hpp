@@ -28,5 +28,7 @@ std::string garmentToPly(const Garment& garment);
 Status writeGarmentFiles(const Garment& garment, const GarmentRecord& record, const std::filesystem::path& dir);
 
 Result<Garment> readGarment(const std::filesystem::path& dir);
+// What garment.json records of where the garment was fitted: the body, the garment beneath.
+Result<GarmentRecord> readGarmentRecord(const std::filesystem::path& dir);
 
 }  // namespace scanstation::garment
