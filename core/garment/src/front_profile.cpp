@@ -47,7 +47,7 @@ FrontProfile FrontProfile::of(const DressForm& form) {
     const Span *a = p.at(arm, high), *c = p.at(arm, low);
     if (a && c) p.axes_[std::size_t(arm)] = {a->centre(), high, (a->centre() - c->centre()) / (high - low)};
   }
-  if (const Span* s = p.at(SketchSegment::Trunk, b.waist)) p.axes_[0].x = s->centre();
+  if (const Span* waist = p.at(SketchSegment::Trunk, b.waist)) p.axes_[0].x = waist->centre();
   return p;
 }
 

@@ -91,8 +91,12 @@ TEST_P(BodyFromScan, TorsoGirthsMatchTheSourceWithinIso20685AndTheSurfaceIsClose
     const bool halfRig = GetParam().rig == "tc2-12-half";
     const bool large = g.name == "chest" || g.name == "waist" || g.name == "hip" || g.name.ends_with("_thigh");
     const bool small = g.name.ends_with("_ankle") || (halfRig && (g.name == "neck" || g.name.ends_with("_upper_arm")));
-    if (large) EXPECT_LE(std::abs(error), 9.0f) << g.name;
-    if (small) EXPECT_LE(std::abs(error), 4.0f) << g.name;
+    if (large) {
+      EXPECT_LE(std::abs(error), 9.0f) << g.name;
+    }
+    if (small) {
+      EXPECT_LE(std::abs(error), 4.0f) << g.name;
+    }
   }
   const MeshTopologyReport topology = analyseTopology(scanned.body.surface.mesh);
   EXPECT_TRUE(topology.closedOrientedManifold()) << topology.describe();

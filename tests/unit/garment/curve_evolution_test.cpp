@@ -78,7 +78,9 @@ TEST(CurveEvolution, AWavefrontAtConstantSpeedGrowsACircleToTheLargerCircle) {
   const Ring start = circle(100, 72);
   const Ring half = growRing(start, [](const Point2& p, const Point2&) { return p.x() > 0 ? 30.0f : 0.0f; }, 4);
   for (std::size_t i = 0; i < start.size(); ++i)
-    if (std::abs(start[i].x()) > 20) EXPECT_NEAR(half[i].norm(), start[i].x() > 0 ? 130.0f : 100.0f, 1.5f) << "point " << i;
+    if (std::abs(start[i].x()) > 20) {
+      EXPECT_NEAR(half[i].norm(), start[i].x() > 0 ? 130.0f : 100.0f, 1.5f) << "point " << i;
+    }
 }
 
 }  // namespace

@@ -99,7 +99,9 @@ TEST_P(SketchedGarmentOnBody, SilhouetteFollowsTheSketchedSides) {
       EXPECT_LT(d, 10.0f) << segmentName(c.segment) << " " << roleName(c.role) << " at y " << y;
     }
     // Every side long enough to measure is measured: a sleeve or a side missing from the garment fails.
-    if (levels.size() >= 8) EXPECT_GE(measured, levels.size() / 2) << segmentName(c.segment) << " " << roleName(c.role);
+    if (levels.size() >= 8) {
+      EXPECT_GE(measured, levels.size() / 2) << segmentName(c.segment) << " " << roleName(c.role);
+    }
   }
   ASSERT_GT(count, 20u);
   EXPECT_LT(sum / float(count), 3.0f) << "mean over " << count << " levels; worst " << worst;
@@ -321,7 +323,9 @@ TEST(SketchRecognition, ASideInPiecesWithGapsIsOneCurveAcrossThem) {
   const SketchCurve& curve = *std::ranges::find_if(o.curves, [](const SketchCurve& c) { return c.role == CurveRole::LowSide; });
   const std::vector<Point2> line = curve.spline.sample(2);
   for (const Point2& p : low)
-    if (auto x = sideAt(line, CurveRole::LowSide, p.y())) EXPECT_NEAR(*x, p.x(), 3.0f) << "at y " << p.y();
+    if (auto x = sideAt(line, CurveRole::LowSide, p.y())) {
+      EXPECT_NEAR(*x, p.x(), 3.0f) << "at y " << p.y();
+    }
 }
 
 void expectRefused(const Sketch& sketch, const test::FittingBody& b, const std::string& words) {
