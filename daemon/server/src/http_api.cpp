@@ -348,7 +348,9 @@ struct HttpApi::Impl {
                 {"backend", station.rigBackend.starts_with("sim:") ? "simulated" : "hardware"},
                 {"interlock_open", station.interlockOpen},
                 {"heads_connected", connected},
-                {"heads", heads}}},
+                {"heads", heads},
+                {"groups", station.schedule}}},
+              {"store", {{"retention_seconds", station.retention.count()}}},
               {"current_scan", station.current ? scanToJson(*station.current) : nlohmann::json(nullptr)},
               {"versions",
                {{"scanstation", SCANSTATION_VERSION}, {"api", "v1"}, {"recording_format", kRecordingVersion}}}});

@@ -130,7 +130,8 @@ Result<std::size_t> ScanService::removeExpired() {
 
 StationSnapshot ScanService::snapshot() const {
   std::lock_guard lock(mutex_);
-  return {rig_->definition().name, options_.rigBackend, rig_->interlockOpen(), heads_, current_};
+  return {rig_->definition().name, options_.rigBackend, rig_->interlockOpen(), heads_, current_,
+          rig_->definition().schedule, options_.retention};
 }
 
 bool ScanService::healthy() const {

@@ -3,6 +3,8 @@
 
 #include <tiny_gltf.h>
 
+#include <set>
+
 #include "daemon_fixture.hpp"
 
 namespace scanstation::test {
@@ -55,6 +57,13 @@ TEST_F(DaemonTest, ScanFromConsentToDeletion) {
   EXPECT_TRUE(conformsToApi("GET", "/api/v1/status", status->status, status->body));
   EXPECT_EQ(parse(status)["station"]["state"], "idle");
   EXPECT_EQ(parse(status)["rig"]["heads_connected"], 12);
+  // The schedule holds every head once, so a capture's progress says which have captured.
+  std::set<std::string> scheduled;
+  const nlohmann::json station = parse(status);
+  for (const auto& group : station["rig"]["groups"])
+    for (const auto& head : group) EXPECT_TRUE(scheduled.insert(head.get<std::string>()).second) << head;
+  EXPECT_EQ(scheduled.size(), 12u);
+  EXPECT_EQ(station["store"]["retention_seconds"], 86400);
 
   auto measurements = client.Get("/api/v1/scans/" + scan.id + "/measurements", customer);
   ASSERT_TRUE(measurements);

@@ -36,6 +36,10 @@ struct StationSnapshot {
   bool interlockOpen = false;
   std::vector<HeadInfo> heads;
   std::optional<ScanRecord> current;  // the scan being worked on
+  // The head ids of each group of the capture schedule, in the order they fire: with a capture's
+  // progress (groups done / groups), which heads have captured.
+  std::vector<std::vector<std::string>> schedule;
+  std::chrono::seconds retention{};  // what a customer is told their data is kept for
 };
 
 struct StartedScan {
