@@ -49,6 +49,7 @@ if(SCANSTATION_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+  add_subdirectory(ui)
   # The benchmarks use the tests' fixtures (scans of known truth).
   if(SCANSTATION_BENCHMARKS)
     add_subdirectory(tests/bench)

@@ -7,6 +7,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+# The touch UI's three.js (served from ui/node_modules), exactly as locked.
+(cd ui && npm ci --no-audit --no-fund --omit=dev)
 scripts/build.sh
 demo=build/demo
 if [ ! -f "$demo/synthesised/manifest.json" ]; then

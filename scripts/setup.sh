@@ -17,6 +17,9 @@ packages=(
   libtinygltf-dev nodejs
   # tests and benchmarks (PCL is the textbook baseline the cloud benchmark compares against)
   libgtest-dev libgmock-dev libbenchmark-dev libpcl-dev
+  # the touch UI's browser tests: Debian's Chromium, headless (WebGL through SwiftShader), and
+  # the font the UI is drawn in
+  chromium fonts-liberation
 )
 # npm is Debian's package unless the installed node brings its own (NodeSource's nodejs does, and
 # Debian's npm would conflict with it).

@@ -6,6 +6,8 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 # The Khronos glTF validator that the scene export's test runs, exactly as locked.
 (cd tools/gltf-validator && npm ci --no-audit --no-fund)
+# The touch UI's three.js, and playwright-core for its browser tests, exactly as locked.
+(cd ui && npm ci --no-audit --no-fund)
 scripts/build.sh
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 

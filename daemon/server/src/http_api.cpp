@@ -589,6 +589,11 @@ Result<std::unique_ptr<HttpApi>> HttpApi::bind(const HttpOptions& options, ScanS
   std::error_code ec;
   if (!fs::is_directory(options.uiFolder, ec) || !server.set_mount_point("/", options.uiFolder.string()))
     return fail(ErrorCode::NotFound, "server.ui: " + options.uiFolder.string() + ": not a folder");
+  // httplib brotli-compresses text/* and application/javascript, at quality 11 and afresh on every
+  // request, whenever the browser accepts br: 5 s for three.js's 1.4 MB, a kiosk waiting on a
+  // blank page. application/x-javascript is a JavaScript type that browsers run as a module and
+  // httplib sends as it is, which on loopback takes milliseconds.
+  for (const char* extension : {"js", "mjs"}) server.set_file_extension_and_mimetype_mapping(extension, "application/x-javascript");
 
   const auto& [host, port] = options.listen;
   const std::string address = host + ":" + std::to_string(port);

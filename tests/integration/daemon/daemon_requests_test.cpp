@@ -107,15 +107,20 @@ TEST_F(DaemonRequests, GarbageOnTheSocketLeavesTheDaemonServing) {
   EXPECT_EQ(status->status, 200);
 }
 
-TEST_F(DaemonRequests, TheUiIsServedAtTheRoot) {
+TEST_F(DaemonRequests, TheUiIsServedAtTheRootAndItsScriptsUncompressed) {
   auto page = client().Get("/");
   ASSERT_TRUE(page);
   EXPECT_EQ(page->status, 200);
-  EXPECT_NE(page->body.find("/api/v1/status"), std::string::npos) << "the page shows the status";
-  auto script = client().Get("/status.js");
+  EXPECT_NE(page->body.find("app/main.js"), std::string::npos) << "the page loads the touch UI";
+  // A browser that accepts brotli gets the scripts as they are: httplib's brotli takes seconds.
+  httplib::Client c = client();
+  c.set_decompress(false);
+  auto script = c.Get("/app/main.js", {{"Accept-Encoding", "br, gzip"}});
   ASSERT_TRUE(script);
   EXPECT_EQ(script->status, 200);
-  EXPECT_NE(script->body.find("EventSource('/api/v1/events')"), std::string::npos);
+  EXPECT_EQ(script->get_header_value("Content-Type"), "application/x-javascript");
+  EXPECT_FALSE(script->has_header("Content-Encoding"));
+  EXPECT_NE(script->body.find("new BodyViewer"), std::string::npos) << script->body.substr(0, 200);
 }
 
 TEST_F(DaemonRequests, OperatorEndpointsNeedTheOperatorsToken) {

@@ -1,0 +1,65 @@
+// The station's HTTP API v1 (docs/api/openapi.json) as the UI uses it. Every failure becomes an
+// ApiError whose message a person can read: the daemon's own {"error": {"code", "message"}}, or
+// what went wrong on the way (the station not answering).
+
+export class ApiError extends Error {
+  constructor(status, code, message) {
+    super(message);
+    this.status = status;  // 0 when the station did not answer at all
+    this.code = code;
+  }
+}
+
+export class StationApi {
+  constructor(base = '') {
+    this.base = base;
+    this.token = null;  // the customer's token for their scan, or the operator's
+  }
+
+  async request(method, path, body) {
+    const headers = {};
+    if (this.token) headers.Authorization = `Bearer ${this.token}`;
+    if (body !== undefined) headers['Content-Type'] = 'application/json';
+    let response;
+    try {
+      response = await fetch(this.base + path, {method, headers, body: body === undefined ? undefined : JSON.stringify(body)});
+    } catch {
+      throw new ApiError(0, 'unreachable', 'The station is not answering. It may be restarting; trying again in a moment.');
+    }
+    if (response.ok) return response;
+    let code = `http_${response.status}`;
+    let message = `${method} ${path} failed (${response.status})`;
+    try {
+      const error = (await response.json()).error;
+      if (error) ({code, message} = error);
+    } catch { /* not JSON: keep the status line */ }
+    throw new ApiError(response.status, code, message);
+  }
+
+  async json(method, path, body) {
+    return (await this.request(method, path, body)).json();
+  }
+
+  async bytes(path) {
+    return (await this.request('GET', path)).arrayBuffer();
+  }
+
+  status() { return this.json('GET', '/api/v1/status'); }
+  startScan() { return this.json('POST', '/api/v1/scans', {consent: true}); }
+  scan(id) { return this.json('GET', `/api/v1/scans/${id}`); }
+  deleteScan(id) { return this.json('DELETE', `/api/v1/scans/${id}`); }
+  measurements(id) { return this.json('GET', `/api/v1/scans/${id}/measurements`); }
+  bodyGlb(id) { return this.bytes(`/api/v1/scans/${id}/body.glb`); }
+  library(scanId) { return this.json('GET', `/api/v1/garments?scan=${encodeURIComponent(scanId)}`); }
+  garments(scanId) { return this.json('GET', `/api/v1/scans/${scanId}/garments`); }
+  addGarment(scanId, request) { return this.json('POST', `/api/v1/scans/${scanId}/garments`, request); }
+  changeGarment(scanId, gid, change) { return this.json('PATCH', `/api/v1/scans/${scanId}/garments/${gid}`, change); }
+  removeGarment(scanId, gid) { return this.json('DELETE', `/api/v1/scans/${scanId}/garments/${gid}`); }
+  garmentGlb(scanId, gid) { return this.bytes(`/api/v1/scans/${scanId}/garments/${gid}.glb`); }
+  // A file of the scan as a Blob, for a download (the API needs the token, so a plain link cannot).
+  async download(scanId, file) { return (await this.request('GET', `/api/v1/scans/${scanId}/${file}`)).blob(); }
+
+  operatorScans() { return this.json('GET', '/api/v1/operator/scans'); }
+  operatorTestScan() { return this.json('POST', '/api/v1/operator/test-scan', {}); }
+  operatorAudit() { return this.json('GET', '/api/v1/operator/audit'); }
+}

@@ -1,0 +1,147 @@
+// The scan: how to stand, then the capture live (each camera head, each stage), and what to do
+// when it stops: the door opened (the interlock), a head failed, or processing failed.
+import {$, $$, element} from '../station.js';
+
+// What a customer is told for a failure, from the daemon's reason.
+export function explainFailure(reason) {
+  if (/interlock|door|emergency/i.test(reason))
+    return {title: 'The door opened, so the scan stopped',
+            text: 'Nothing was kept. Close the door, stand on the marks and try again.'};
+  if (/head|camera|frame|timeout|disconnect/i.test(reason))
+    return {title: 'A camera stopped working',
+            text: 'Please try again. If it happens again, ask a member of staff: the station needs a check.'};
+  if (/shut down|restart/i.test(reason))
+    return {title: 'The station restarted during your scan', text: 'Please try again.'};
+  return {title: 'Your 3D body could not be made', text: 'Please try again, standing still with your arms a little away from your sides.'};
+}
+
+// The daemon's stages on the customer's three bars (making the glb is part of making the body).
+const kStageOrder = ['capture', 'process', 'body', 'export'];
+const kBars = {capture: ['capture'], process: ['process'], body: ['body', 'export']};
+
+export function stageBar(bar, scan) {
+  if (!scan || scan.state === 'consent_given') return 0;
+  if (scan.state === 'ready') return 1;
+  const at = kStageOrder.indexOf(scan.stage);
+  const first = kStageOrder.indexOf(kBars[bar][0]), last = kStageOrder.indexOf(kBars[bar].at(-1));
+  if (at > last) return 1;
+  if (at < first) return 0;
+  return (at - first + scan.progress) / kBars[bar].length;
+}
+
+export function scanScreen(station) {
+  const go = $('#scan-go'), retry = $('#scan-retry'), cancel = $('#scan-cancel');
+  let scan = null;
+  let active = false;
+
+  function heads() {
+    const list = $('#heads');
+    list.replaceChildren(...(station.status?.rig.heads ?? []).map((head) =>
+      element('li', {'data-head': head.id, class: head.connected ? '' : 'fault'}, head.id)));
+  }
+
+  // The groups of heads fire in turn: those of the groups done are done, the next group's are
+  // capturing. (The status lists the groups, in the order they fire.)
+  function showHeads() {
+    const groups = station.status?.rig.groups ?? [];
+    const capturing = scan?.state === 'capturing';
+    const done = scan && scan.state !== 'capturing' && scan.state !== 'consent_given' ? groups.length
+      : capturing ? Math.round(scan.progress * groups.length) : 0;
+    groups.forEach((group, g) => {
+      for (const id of group) {
+        const item = $(`#heads [data-head="${id}"]`);
+        if (!item || item.classList.contains('fault')) continue;
+        item.classList.toggle('done', g < done);
+        item.classList.toggle('capturing', capturing && g === done);
+      }
+    });
+  }
+
+  function showStages() {
+    for (const item of $$('.stages li')) item.querySelector('progress').value = stageBar(item.dataset.stage, scan);
+    if (scan?.state === 'capturing') $('#scan-title').textContent = 'Hold still…';
+    else if (scan?.state === 'processing') $('#scan-title').textContent = 'You can relax now: making your 3D body';
+    else if (!scan) $('#scan-title').textContent = 'Stand like this';
+  }
+
+  function problem(reason) {
+    const {title, text} = explainFailure(reason);
+    $('#scan-problem-title').textContent = title;
+    $('#scan-problem-text').textContent = text;
+    $('#scan-problem-detail').textContent = reason;
+    $('#scan-problem').hidden = false;
+    $('[data-screen="scan"]').classList.add('stopped');
+    $('#scan-title').textContent = 'The scan stopped';
+    retry.hidden = false;
+    cancel.hidden = false;
+    go.hidden = true;
+    station.idle.arm();
+  }
+
+  function update(next) {
+    if (!active || next.id !== station.session.scanId) return;
+    scan = next;
+    showStages();
+    showHeads();
+    if (scan.state === 'ready') station.show('body');
+    else if (scan.state === 'failed') problem(scan.failure ?? 'failed');
+  }
+
+  async function catchUp() {
+    if (!active || !station.session.active) return;
+    try {
+      update(await station.api.scan(station.session.scanId));
+    } catch (error) {
+      // Gone (deleted, or past its retention) or no longer this token's: a new customer's start.
+      if (error.status === 404 || error.status === 401 || error.status === 403) station.walkAway();
+      else problem(error.message);
+    }
+  }
+
+  async function start() {
+    go.hidden = retry.hidden = cancel.hidden = true;
+    $('#scan-problem').hidden = true;
+    $('[data-screen="scan"]').classList.remove('stopped');
+    scan = null;
+    heads();
+    try {
+      const started = await station.api.startScan();
+      station.session.begin(started.scan.id, started.token);
+      station.api.token = started.token;
+      station.idle.disarm();  // nobody walks away mid-scan; the idle wait starts again after it
+      update(started.scan);
+    } catch (error) {
+      problem(error.message);
+    }
+  }
+
+  go.addEventListener('click', start);
+  retry.addEventListener('click', start);
+  cancel.addEventListener('click', () => station.show('welcome'));
+  station.events.on('scan', update);
+  station.events.on('progress', update);
+  station.events.on('hello', catchUp);
+  station.events.on('rig', (event) => {
+    if (!active) return;
+    if (event.kind === 'interlock-opened' && scan?.state === 'capturing') problem('interlock opened: the booth door');
+    if (event.fault && event.head) $(`#heads [data-head="${event.head}"]`)?.classList.add('fault');
+  });
+
+  return {
+    idle: true,
+    async enter({resume}) {
+      active = true;
+      scan = null;
+      $('#scan-problem').hidden = true;
+      $('[data-screen="scan"]').classList.remove('stopped');
+      go.hidden = Boolean(resume);
+      cancel.hidden = Boolean(resume);
+      retry.hidden = true;
+      heads();
+      showStages();
+      if (resume) await catchUp();
+    },
+    leave() { active = false; },
+    statusChanged() { if (!scan || scan.state === 'consent_given') { heads(); showHeads(); } },
+  };
+}

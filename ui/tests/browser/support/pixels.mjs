@@ -1,0 +1,18 @@
+// What a screenshot shows, decoded in the page (no image library needed in node): the share of a
+// region's pixels that are coloured (the stage's background is a near-grey gradient; a body,
+// skin-toned, and a garment are not), and the colour at given points.
+export async function inspectScreenshot(page, png, {region, points = []}) {
+  return page.evaluate(async ({base64, region, points}) => {
+    const bitmap = await createImageBitmap(await (await fetch(`data:image/png;base64,${base64}`)).blob());
+    const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
+    const g = canvas.getContext('2d');
+    g.drawImage(bitmap, 0, 0);
+    const {x, y, width, height} = region;
+    const data = g.getImageData(x, y, width, height).data;
+    let coloured = 0;
+    for (let i = 0; i < data.length; i += 4)
+      if (Math.max(data[i], data[i + 1], data[i + 2]) - Math.min(data[i], data[i + 1], data[i + 2]) > 30) ++coloured;
+    const colours = points.map(([px, py]) => [...g.getImageData(Math.round(px), Math.round(py), 1, 1).data.slice(0, 3)]);
+    return {coloured: coloured / (width * height), colours};
+  }, {base64: png.toString('base64'), region, points});
+}
