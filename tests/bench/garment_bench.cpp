@@ -106,24 +106,28 @@ std::string strokesOf(benchmark::State& state) {
   return sketchToJson(scanstation::test::handDrawn(c, scanstation::test::intendedOutline(c, *Fixture::get().form), 7));
 }
 
-void sketchToCoarse(benchmark::State& state) {
+// The category's strokes to a garment by `fit`, timed from the JSON: parsing and recognition too.
+template <class Fit>
+void sketchTo(benchmark::State& state, Fit fit) {
   const std::string strokes = strokesOf(state);
   std::size_t triangles = 0;
   for (auto _ : state) {
     const SketchOutline outline = recogniseSketch(parseSketch(strokes).value(), *Fixture::get().form).value();
-    triangles = makeSketchGarment(*Fixture::get().form, outline).value().garment.mesh.triangles.size();
+    triangles = fit(outline).value().garment.mesh.triangles.size();
   }
   state.counters["triangles"] = double(triangles);
 }
-
+// The coarse garment alone (what a drag rebuilds, below).
+void sketchToCoarse(benchmark::State& state) {
+  sketchTo(state, [](const SketchOutline& o) { return makeSketchGarment(*Fixture::get().form, o); });
+}
+// What the daemon stores at a density: the coarse garment subdivided, then its penetration pass.
+// Density 0 is the touch UI's preview, 2 the refined garment.
+void sketchToPreview(benchmark::State& state) {
+  sketchTo(state, [](const SketchOutline& o) { return fitSketch(*Fixture::get().form, o, 0); });
+}
 void sketchToRefined(benchmark::State& state) {
-  const std::string strokes = strokesOf(state);
-  std::size_t triangles = 0;
-  for (auto _ : state) {
-    const SketchOutline outline = recogniseSketch(parseSketch(strokes).value(), *Fixture::get().form).value();
-    triangles = fitSketch(*Fixture::get().form, outline, 2).value().garment.mesh.triangles.size();
-  }
-  state.counters["triangles"] = double(triangles);
+  sketchTo(state, [](const SketchOutline& o) { return fitSketch(*Fixture::get().form, o, 2); });
 }
 
 // A drag: the middle control point of the garment's low side, 2 mm further out each frame.
@@ -156,6 +160,7 @@ BENCHMARK(refinedTwoLevels)->Apply(eachGarment)->Unit(benchmark::kMillisecond)->
 BENCHMARK(penetrationPass)->Apply(eachGarmentAtDensities)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(sceneGlb)->Apply(eachGarmentAtDensities)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(sketchToCoarse)->Apply(eachCategory)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(sketchToPreview)->Apply(eachCategory)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(sketchToRefined)->Apply(eachCategory)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(controlPointDrag)->Apply(eachCategory)->Unit(benchmark::kMillisecond)->UseRealTime();
 
