@@ -15,6 +15,7 @@ export function sketchScreen(station) {
   const message = (text) => { $('#sketch-message').textContent = text ?? ''; };
 
   const canvas = new SketchCanvas($('#sketch-layer'), station.viewer, {
+    handDown(down) { if (sketch) sketch.handDown = down; },
     strokeEnd(stroke) {
       strokeEndedAt = performance.now();
       canvas.setStrokes([...sketch.history.strokes(), stroke]);

@@ -10,7 +10,7 @@ const kControlHitPx = 28;  // a 56 px target around each control point: a finger
 
 export class SketchCanvas {
   // viewer: screenToBody / bodyToScreen / onViewChange (viewer/body_viewer.js).
-  // on: {strokeEnd(stroke), controlDrag(curveIndex, point, to, done)}.
+  // on: {handDown(bool), strokeEnd(stroke), controlDrag(curveIndex, point, to, done)}.
   constructor(canvas, viewer, on) {
     this.canvas = canvas;
     this.viewer = viewer;
@@ -66,12 +66,13 @@ export class SketchCanvas {
       this.redraw();
     }
     if (!draw) return;
+    this.on.handDown(true);
     this.canvas.setPointerCapture(event.pointerId);
     if (this.tool === 'adjust') {
       const hit = this.nearestControl(this.localPoint(event));
       if (hit) this.drag = {pointerId: event.pointerId, curve: hit.curve, point: hit.point,
                             to: this.outline.curves[hit.curve].controls[hit.point]};
-      else this.filter.up(event);  // a touch beside every point does nothing
+      else this.pointerup(event);  // a touch beside every point does nothing
       return;
     }
     this.live = {points: [], t: [], pressure: [], start: event.timeStamp};
@@ -90,6 +91,7 @@ export class SketchCanvas {
 
   pointerup(event) {
     if (!this.filter.up(event)) return;
+    this.on.handDown(false);
     if (this.drag) return this.dragTo(event, true);
     if (!this.live) return;
     if (event.type === 'pointerup') this.addPoint(event);

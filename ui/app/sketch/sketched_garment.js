@@ -9,8 +9,8 @@ import {SketchHistory} from './sketch_history.js';
 
 export const kPreviewDensity = 0;
 export const kRefinedDensity = 2;
-// The refined garment waits for the hand to rest this long: the next stroke of an outline comes
-// sooner than that, and must not queue behind a refinement of the strokes before it.
+// The refined garment waits for the hand to rest (off the screen) this long: the next stroke of
+// an outline must not queue behind a refinement of the strokes before it.
 export const kRefineDelayMs = 250;
 
 const curveKey = (curve) => `${curve.segment}/${curve.role}`;
@@ -30,6 +30,7 @@ export class SketchedGarment {
     this.dragging = false;
     this.refineTimer = null;
     this.refineDone = Promise.resolve();
+    this.handDown = false;  // a finger or pen on the sketch: the next stroke is coming
     this.dragSent = Promise.resolve();
   }
 
@@ -37,10 +38,14 @@ export class SketchedGarment {
   scheduleRefine() {
     this.cancelRefine();
     this.refineDone = new Promise((resolve) => {
-      this.refineTimer = setTimeout(() => {
-        this.refineTimer = null;
-        this.queue(() => this.refine()).then(resolve);
-      }, kRefineDelayMs);
+      const wait = () => {
+        this.refineTimer = setTimeout(() => {
+          if (this.handDown) return wait();
+          this.refineTimer = null;
+          this.queue(() => this.refine()).then(resolve);
+        }, kRefineDelayMs);
+      };
+      wait();
       this.resolveRefine = resolve;
     });
   }

@@ -1,6 +1,6 @@
 import {test} from 'node:test';
 import assert from 'node:assert/strict';
-import {SketchedGarment, kPreviewDensity, kRefinedDensity} from '../../app/sketch/sketched_garment.js';
+import {SketchedGarment, kPreviewDensity, kRefinedDensity, kRefineDelayMs} from '../../app/sketch/sketched_garment.js';
 import {ApiError} from '../../app/api.js';
 
 // The daemon as far as a sketch sees it: a garment per POST, whose outline has one curve per
@@ -115,4 +115,20 @@ test('undo of a move puts the point back by one PATCH; undo of a stroke refits w
   assert.deepEqual(seen.removed, ['g1']);
   await sketch.redo();
   assert.equal(sketch.record.id, 'g2');
+});
+
+test('no refinement starts while a finger is on the sketch: the next stroke never waits for one', async (t) => {
+  t.mock.timers.enable({apis: ['setTimeout']});
+  const api = new FakeApi();
+  const {sketch, seen} = sketchOn(api);
+  await sketch.addStroke(stroke(-150));
+  await sketch.addStroke(stroke(150));
+  sketch.handDown = true;  // the hem is being drawn
+  t.mock.timers.tick(kRefineDelayMs * 4);
+  await sketch.work;
+  assert.deepEqual(seen.garments.map(([, refined]) => refined), [false], 'refined while the finger was down');
+  sketch.handDown = false;
+  t.mock.timers.tick(kRefineDelayMs);
+  await sketch.settled();
+  assert.deepEqual(seen.garments.map(([, refined]) => refined), [false, true]);
 });
