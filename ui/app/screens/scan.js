@@ -33,11 +33,15 @@ export function scanScreen(station) {
   const go = $('#scan-go'), retry = $('#scan-retry'), cancel = $('#scan-cancel');
   let scan = null;
   let active = false;
+  // Heads that reported a fault during this scan: a status fetched later may show them connected
+  // again (the rig reopens for the next scan), but this scan's customer must see which failed.
+  const faulted = new Set();
 
   function heads() {
     const list = $('#heads');
     list.replaceChildren(...(station.status?.rig.heads ?? []).map((head) =>
-      element('li', {'data-head': head.id, class: head.connected ? '' : 'fault'}, head.id)));
+      element('li', {'data-head': head.id, class: head.connected && !faulted.has(head.id) ? '' : 'fault'}, head.id)));
+    showHeads();
   }
 
   // The groups of heads fire in turn: those of the groups done are done, the next group's are
@@ -100,6 +104,7 @@ export function scanScreen(station) {
 
   async function start() {
     go.hidden = retry.hidden = cancel.hidden = true;
+    faulted.clear();
     $('#scan-problem').hidden = true;
     $('[data-screen="scan"]').classList.remove('stopped');
     scan = null;
@@ -124,7 +129,10 @@ export function scanScreen(station) {
   station.events.on('rig', (event) => {
     if (!active) return;
     if (event.kind === 'interlock-opened' && scan?.state === 'capturing') problem('interlock opened: the booth door');
-    if (event.fault && event.head) $(`#heads [data-head="${event.head}"]`)?.classList.add('fault');
+    if (event.fault && event.head) {
+      faulted.add(event.head);
+      $(`#heads [data-head="${event.head}"]`)?.classList.add('fault');
+    }
   });
 
   return {
@@ -132,6 +140,7 @@ export function scanScreen(station) {
     async enter({resume}) {
       active = true;
       scan = null;
+      faulted.clear();
       $('#scan-problem').hidden = true;
       $('[data-screen="scan"]').classList.remove('stopped');
       go.hidden = Boolean(resume);
@@ -142,6 +151,6 @@ export function scanScreen(station) {
       if (resume) await catchUp();
     },
     leave() { active = false; },
-    statusChanged() { if (!scan || scan.state === 'consent_given') { heads(); showHeads(); } },
+    statusChanged() { if (!scan || scan.state === 'consent_given') heads(); },
   };
 }
