@@ -52,6 +52,7 @@ export class StationApi {
   bodyGlb(id) { return this.bytes(`/api/v1/scans/${id}/body.glb`); }
   library(scanId) { return this.json('GET', `/api/v1/garments?scan=${encodeURIComponent(scanId)}`); }
   garments(scanId) { return this.json('GET', `/api/v1/scans/${scanId}/garments`); }
+  garment(scanId, gid) { return this.json('GET', `/api/v1/scans/${scanId}/garments/${gid}`); }
   addGarment(scanId, request) { return this.json('POST', `/api/v1/scans/${scanId}/garments`, request); }
   changeGarment(scanId, gid, change) { return this.json('PATCH', `/api/v1/scans/${scanId}/garments/${gid}`, change); }
   removeGarment(scanId, gid) { return this.json('DELETE', `/api/v1/scans/${scanId}/garments/${gid}`); }

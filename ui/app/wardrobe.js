@@ -43,7 +43,7 @@ export class Wardrobe {
   async change(id, request) {
     const {garment, refitted} = await this.api.changeGarment(this.scanId, id, request);
     await this.show(garment);
-    for (const other of refitted) await this.show(await this.api.json('GET', `/api/v1/scans/${this.scanId}/garments/${other}`));
+    for (const other of refitted) await this.show(await this.api.garment(this.scanId, other));
     return garment;
   }
 

@@ -1,7 +1,7 @@
 // A garment being sketched on a scan's body, kept in step with the daemon. The garment is what the
 // sketch's actions make (sketch_history.js): its strokes fitted (POST .../garments {strokes}), then
 // its control-point moves applied (PATCH {moves}). Each change is previewed coarse first
-// (density 0: a few milliseconds on the station) and then refined, so a stroke shows its garment
+// (density 0: tens of milliseconds on the station) and then refined, so a stroke shows its garment
 // at once; while a control point is dragged only the newest position is sent, one request at a
 // time, so the garment follows the finger without a queue building up behind it.
 
