@@ -5,6 +5,8 @@
 // and fits. The layer listens on the stage before the 3D view does, and takes only touches that
 // land on a line, so a drag anywhere else still turns the body.
 
+import {beginOverlayFrame} from '../overlay_canvas.js';
+
 const kGrabPx = 36;
 
 // The body parts an edge is measured across (glb part names); the first that exists at a height.
@@ -98,12 +100,8 @@ export class LengthHandles {
   }
 
   redraw() {
-    const {canvas, context: g} = this;
-    const ratio = Math.min(window.devicePixelRatio || 1, 2);
-    canvas.width = Math.round(canvas.clientWidth * ratio);
-    canvas.height = Math.round(canvas.clientHeight * ratio);
-    g.setTransform(ratio, 0, 0, ratio, 0, 0);
-    g.clearRect(0, 0, canvas.clientWidth, canvas.clientHeight);
+    const g = this.context;
+    beginOverlayFrame(this.canvas, g);
     if (!this.enabled) return;
     g.font = 'bold 18px "Liberation Sans", Arial, sans-serif';
     for (const edge of this.edges) {

@@ -5,6 +5,7 @@
 
 import {PointerFilter} from './pointer_filter.js';
 import {sampleSpline} from './cardinal_spline.js';
+import {beginOverlayFrame} from '../overlay_canvas.js';
 
 const kControlHitPx = 28;  // a 56 px target around each control point: a fingertip, not a mouse
 
@@ -130,15 +131,8 @@ export class SketchCanvas {
   }
 
   redraw() {
-    const {canvas, context: g} = this;
-    const ratio = Math.min(window.devicePixelRatio || 1, 2);
-    const width = canvas.clientWidth, height = canvas.clientHeight;
-    if (canvas.width !== Math.round(width * ratio) || canvas.height !== Math.round(height * ratio)) {
-      canvas.width = Math.round(width * ratio);
-      canvas.height = Math.round(height * ratio);
-    }
-    g.setTransform(ratio, 0, 0, ratio, 0, 0);
-    g.clearRect(0, 0, width, height);
+    const g = this.context;
+    beginOverlayFrame(this.canvas, g);
     if (!this.enabled) return;
     const toScreen = (p) => this.viewer.bodyToScreen(p);
     g.lineCap = g.lineJoin = 'round';

@@ -11,7 +11,7 @@ import {Daemon, kOperatorToken} from './support/daemon.mjs';
 import {launch, openStation, tap, drag, pinch} from './support/browser.mjs';
 import {inspectScreenshot} from './support/pixels.mjs';
 import {skirtStrokes} from './support/finger_sketch.mjs';
-import {onScreen, scanToBody, stage, customer, apiGet, screenshot, assertStageNotBlank} from './support/flow.mjs';
+import {onScreen, openOperatorScreen, scanToBody, stage, customer, apiGet, screenshot, assertStageNotBlank} from './support/flow.mjs';
 
 const kValidator = resolve(import.meta.dirname, '../../../tools/gltf-validator/validate.mjs');
 
@@ -192,9 +192,7 @@ test('the scene downloaded as glb validates; "Delete my data" removes the scan a
 
 test('the operator screen in the booth\'s orientation', async () => {
   const {page} = station;
-  await tap(page, page.getByRole('button', {name: 'Operator'}));
-  await page.getByLabel('Operator token').fill(kOperatorToken);
-  await tap(page, page.getByRole('button', {name: 'Open'}));
+  await openOperatorScreen(page, kOperatorToken);
   await page.waitForFunction(() => document.querySelectorAll('#op-heads tr').length === 12);
   await screenshot(page, 'portrait-operator');
   await tap(page, page.getByRole('button', {name: 'Close'}));

@@ -5,7 +5,7 @@ import {test, before, after} from 'node:test';
 import assert from 'node:assert/strict';
 import {Daemon, kOperatorToken} from './support/daemon.mjs';
 import {launch, openStation, tap} from './support/browser.mjs';
-import {onScreen, scanToBody, screenshot} from './support/flow.mjs';
+import {onScreen, openOperatorScreen, scanToBody, screenshot} from './support/flow.mjs';
 
 let daemon, browser, station;
 before(async () => {
@@ -81,10 +81,7 @@ test('body, dress, sketch and export', async () => {
 
 test('the operator screen needs the token and shows the rig', async () => {
   const {page} = station;
-  await tap(page, page.getByRole('button', {name: 'Operator'}));
-  await onScreen(page, 'operator');
-  await page.getByLabel('Operator token').fill('not-the-token-at-all');
-  await tap(page, page.getByRole('button', {name: 'Open'}));
+  await openOperatorScreen(page, 'not-the-token-at-all');
   await page.waitForFunction(() => document.querySelector('#operator-error').textContent.includes('not the operator'));
   await page.getByLabel('Operator token').fill(kOperatorToken);
   await tap(page, page.getByRole('button', {name: 'Open'}));

@@ -66,3 +66,11 @@ export async function assertStageNotBlank(page, inspect, name) {
   assert.ok(coloured > 0.1, `${name}: only ${(100 * coloured).toFixed(1)} % of the stage's middle shows anything`);
   return png;
 }
+
+// The operator screen opened with `token`: the header's Staff button, the token typed, Open.
+export async function openOperatorScreen(page, token) {
+  await tap(page, page.getByRole('button', {name: 'Operator'}));
+  await onScreen(page, 'operator');
+  await page.getByLabel('Operator token').fill(token);
+  await tap(page, page.getByRole('button', {name: 'Open'}));
+}
