@@ -2,6 +2,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -231,25 +232,32 @@ Result<MeshDistanceQuery> MeshDistanceQuery::create(const TriangleMesh& mesh) {
 }
 
 ClosestPoint MeshDistanceQuery::closest(const Eigen::Vector3f& p) const {
-  if (!p.allFinite()) {
+  // Every triangle has a box in the BVH and the search starts unbounded, so one is found.
+  return closest(p, std::numeric_limits<float>::infinity());
+}
+
+ClosestPoint MeshDistanceQuery::closest(const Eigen::Vector3f& p, float withinMm) const {
+  if (!p.allFinite() || std::isnan(withinMm)) {
     const float nan = std::numeric_limits<float>::quiet_NaN();
     return ClosestPoint{Eigen::Vector3f::Constant(nan), ClosestPoint::kNoTriangle, nan};
   }
   QueryState state;
   state.candidates = impl_->candidates.data();
   state.p = p;
-  state.best2 = std::numeric_limits<float>::infinity();
+  withinMm = std::max(withinMm, 0.0f);  // a negative bound finds nothing, like a zero one
+  state.best2 = withinMm * withinMm;
 
   RTCPointQuery query;
   query.x = p.x();
   query.y = p.y();
   query.z = p.z();
   query.time = 0;
-  query.radius = std::numeric_limits<float>::infinity();
+  query.radius = withinMm;
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
   rtcPointQuery(impl_->scene, &query, &context, pointQueryCallback, &state);
-  // Every triangle has a box in the BVH and the search starts unbounded, so one was found.
+  if (state.triangle == ClosestPoint::kNoTriangle)
+    return ClosestPoint{Eigen::Vector3f::Zero(), ClosestPoint::kNoTriangle, std::numeric_limits<float>::infinity()};
   return ClosestPoint{state.point, state.triangle, std::sqrt(state.best2)};
 }
 

@@ -369,6 +369,33 @@ TEST_F(BodyMeshTest, AgreesWithBruteForceOverAllTriangles) {
   }
 }
 
+TEST_F(BodyMeshTest, ABoundedQueryFindsTheSamePointWithinTheBoundAndNothingBeyondIt) {
+  const TriangleMesh& mesh = *body_;
+  const std::vector<Vector3f> points = pointsNearSurface(mesh, 2000, 60, 23);
+  std::size_t found = 0, beyond = 0;
+  for (const float within : {0.0f, 5.0f, 30.0f}) {
+    for (const Vector3f& p : points) {
+      const auto unbounded = query_->closest(p);
+      const auto bounded = query_->closest(p, within);
+      if (unbounded.distance < within) {
+        ++found;
+        EXPECT_EQ(bounded.triangle, unbounded.triangle) << "at " << p.transpose() << " within " << within;
+        EXPECT_EQ(bounded.distance, unbounded.distance);
+        expectNear(bounded.point, unbounded.point, 0);
+      } else {
+        ++beyond;
+        EXPECT_EQ(bounded.triangle, ClosestPoint::kNoTriangle) << "at " << p.transpose() << " within " << within;
+        EXPECT_EQ(bounded.distance, std::numeric_limits<float>::infinity());
+      }
+    }
+  }
+  // Both cases were exercised.
+  EXPECT_GT(found, 500u);
+  EXPECT_GT(beyond, 500u);
+  EXPECT_EQ(query_->closest(points[0], -1).triangle, ClosestPoint::kNoTriangle);
+  EXPECT_TRUE(std::isnan(query_->closest(points[0], std::numeric_limits<float>::quiet_NaN()).distance));
+}
+
 TEST_F(BodyMeshTest, TwoThreadsGiveIdenticalResults) {
   const std::vector<Vector3f> points = pointsNearSurface(*body_, 20000, 10, 31);
   std::vector<ClosestPoint> reference;

@@ -45,6 +45,10 @@ class MeshDistanceQuery {
   // A non-finite p gives a NaN point and distance and kNoTriangle. Neither this nor
   // distance() may be called on a moved-from object.
   ClosestPoint closest(const Eigen::Vector3f& p) const;
+  // As closest(p), but looking only nearer than `withinMm` to p: where no triangle is that
+  // near (or the bound is zero or less), kNoTriangle and an infinite distance. Far points cost little, as the search prunes
+  // every box beyond the bound from the start.
+  ClosestPoint closest(const Eigen::Vector3f& p, float withinMm) const;
   // Unsigned distance from p to the mesh, closest(p).distance. Thread-safe.
   float distance(const Eigen::Vector3f& p) const;
 
