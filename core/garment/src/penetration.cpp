@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <limits>
 #include <mutex>
 #include <numeric>
 #include <optional>
@@ -18,6 +20,9 @@ constexpr int throughPasses = 3;  // the layer's vertices poking through, pushed
 // beyond the garment's reach (a hand below a sleeve's end that the covered mask let in).
 constexpr float maxPokeMm = 30;
 constexpr float maxEdgeStepSigmas = 4;
+// The garment's vertices are searched for their closest points on the layer in runs of this
+// many, in their order: neighbours along a ring, each search bounded by the one before.
+constexpr std::size_t searchRun = 32;
 constexpr int creasePasses = 8;
 
 Eigen::Vector3f faceNormal(const TriangleMesh& mesh, std::uint32_t triangle) {
@@ -35,8 +40,7 @@ struct Side {
   Eigen::Vector3f point{0, 0, 0};
   std::uint32_t triangle = 0;
 };
-std::optional<Side> sideOf(const TriangleMesh& mesh, const MeshDistanceQuery& query, const Eigen::Vector3f& p) {
-  const ClosestPoint c = query.closest(p);
+std::optional<Side> sideOf(const TriangleMesh& mesh, const ClosestPoint& c, const Eigen::Vector3f& p) {
   if (c.triangle == ClosestPoint::kNoTriangle) return std::nullopt;
   const Eigen::Vector3f n = faceNormal(mesh, c.triangle);
   const Eigen::Vector3f offset = p - c.point;
@@ -107,17 +111,43 @@ class GarmentVolume {
   std::vector<std::vector<std::uint32_t>> bins_;
 };
 
-// As sideOf, but where the closest point is on an edge or corner of the layer, so that its face's
-// normal does not say the side, the layer's volume does; the way out is then straight away from
-// the closest point (or, from inside, the face's normal).
-std::optional<Side> sideOfLayer(const TriangleMesh& mesh, const MeshDistanceQuery& query, const GarmentVolume& volume, const Eigen::Vector3f& p) {
-  if (auto side = sideOf(mesh, query, p)) return side;
-  const ClosestPoint c = query.closest(p);
+// As sideOf, but where the closest point c is on an edge or corner of the layer, so that its
+// face's normal does not say the side, the layer's volume does; the way out is then straight away
+// from the closest point (or, from inside, the face's normal).
+std::optional<Side> sideOfLayer(const TriangleMesh& mesh, const ClosestPoint& c, const GarmentVolume& volume, const Eigen::Vector3f& p) {
+  if (auto side = sideOf(mesh, c, p)) return side;
   if (c.triangle == ClosestPoint::kNoTriangle || c.distance <= 0) return std::nullopt;
   const bool inside = volume.contains(p);
   const Eigen::Vector3f away = (p - c.point) / c.distance;
   return Side{inside ? -c.distance : c.distance, inside ? faceNormal(mesh, c.triangle) : away, c.point, c.triangle};
 }
+
+// Closest points of a run of nearby points, in turn. The nearest point of the mesh to p is no
+// farther than the last point's nearest plus the step from there to p, so each search is bounded
+// by that: from a loose garment's hem, say, far from the legs, an unbounded search of a scan's
+// BVH visits much of it before the sphere shrinks.
+// Searches farther than `within` find nothing (kNoTriangle).
+class NearestAlongARun {
+ public:
+  explicit NearestAlongARun(const MeshDistanceQuery& query, float within = std::numeric_limits<float>::infinity())
+      : query_(query), within_(within) {}
+
+  ClosestPoint operator()(const Eigen::Vector3f& p) {
+    const float bound = std::isfinite(lastDistance_) ? (lastDistance_ + (p - last_).norm()) * (1 + 1e-5f) + 1e-3f : within_;
+    ClosestPoint c = query_.closest(p, std::min(bound, within_));
+    // Nothing within the last one's bound is only rounding, as nothing within `within` is not.
+    if (c.triangle == ClosestPoint::kNoTriangle && bound < within_) c = query_.closest(p, within_);
+    last_ = p;
+    lastDistance_ = c.distance;  // infinite where nothing was found: the next search is bounded by `within` alone
+    return c;
+  }
+
+ private:
+  const MeshDistanceQuery& query_;
+  float within_;
+  Eigen::Vector3f last_{0, 0, 0};
+  float lastDistance_ = std::numeric_limits<float>::infinity();
+};
 
 }  // namespace
 
@@ -179,17 +209,21 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
   std::vector<std::uint8_t> movedNow(garment.vertices.size(), 0), everMoved(garment.vertices.size(), 0);
   const auto pushVerticesOut = [&](std::vector<std::uint32_t> active) {
     for (int pass = 0; pass < creasePasses && !active.empty(); ++pass) {
-      (void)parallelFor(active.size(), threads, [&](std::size_t i) -> Status {
-        const std::uint32_t v = active[i];
-        movedNow[v] = 0;
-        const auto side = sideOfLayer(*under.mesh, *under.distance, underVolume, garment.vertices[v]);
-        if (!side || side->distance >= sigma - 1e-3f) return {};
-        depth[v] = std::max(depth[v], -side->distance);
-        // Out by what it lacks, from where it is: not onto the closest point, which vertices near a
-        // corner of the layer share, and which would fold them onto one point.
-        if (edge[v]) moveEdgeOut(v, *side);
-        else moveTo(v, garment.vertices[v] + (sigma - side->distance) * side->normal);
-        movedNow[v] = everMoved[v] = 1;
+      (void)parallelFor((active.size() + searchRun - 1) / searchRun, threads, [&](std::size_t run) -> Status {
+        NearestAlongARun nearest(*under.distance);
+        for (std::size_t i = run * searchRun; i < std::min(active.size(), (run + 1) * searchRun); ++i) {
+          const std::uint32_t v = active[i];
+          movedNow[v] = 0;
+          const Eigen::Vector3f p = garment.vertices[v];
+          const auto side = sideOfLayer(*under.mesh, nearest(p), underVolume, p);
+          if (!side || side->distance >= sigma - 1e-3f) continue;
+          depth[v] = std::max(depth[v], -side->distance);
+          // Out by what it lacks, from where it is: not onto the closest point, which vertices near a
+          // corner of the layer share, and which would fold them onto one point.
+          if (edge[v]) moveEdgeOut(v, *side);
+          else moveTo(v, p + (sigma - side->distance) * side->normal);
+          movedNow[v] = everMoved[v] = 1;
+        }
         return {};
       });
       std::erase_if(active, [&](std::uint32_t v) { return !movedNow[v]; });
@@ -200,28 +234,43 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
   pushVerticesOut(std::move(all));
 
   // The layer's vertices outside the garment (poking through it) push its nearest triangle out.
+  // Pushes move the garment away from the layer, so only the layer's vertices within reach of it
+  // at first can poke through it later: the later passes look at those alone.
   const AxisAlignedBox span = garment.bounds();
+  std::vector<std::uint32_t> withinReach;
+  for (std::uint32_t i = 0; i < under.mesh->vertices.size(); ++i) {
+    const float y = under.mesh->vertices[i].y();
+    if (y >= span.min.y() && y <= span.max.y() && (under.covered.empty() || under.covered[i])) withinReach.push_back(i);
+  }
   std::mutex merge;
   std::vector<std::uint32_t> pushed;
   for (int pass = 0; pass < throughPasses; ++pass) {
     const GarmentVolume volume(garment);
     auto query = MeshDistanceQuery::create(garment);
     if (!query) return fail(query.error());
+    std::vector<std::uint8_t> reached(withinReach.size(), 0);
     std::vector<std::pair<std::uint32_t, Eigen::Vector3f>> pushes;
-    (void)parallelFor(under.mesh->vertices.size(), threads, [&](std::size_t i) -> Status {
-      const Eigen::Vector3f& p = under.mesh->vertices[i];
-      if (p.y() < span.min.y() || p.y() > span.max.y() || (!under.covered.empty() && !under.covered[i])) return {};
-      const ClosestPoint c = query->closest(p);
-      if (c.triangle == ClosestPoint::kNoTriangle || c.distance > maxPokeMm) return {};
-      const Eigen::Vector3f n = faceNormal(garment, c.triangle);
-      // Well inside the nearest triangle is inside the garment; only the rest need the volume's vote.
-      if ((p - c.point).dot(n) <= -sigma || volume.contains(p)) return {};
-      const Eigen::Vector3f by = (std::max(0.0f, (p - c.point).dot(n)) + sigma) * n;
-      std::lock_guard lock(merge);
-      for (std::uint32_t v : garment.triangles[c.triangle]) pushes.emplace_back(v, by);
+    (void)parallelFor((withinReach.size() + searchRun - 1) / searchRun, threads, [&](std::size_t run) -> Status {
+      NearestAlongARun nearest(*query, maxPokeMm);
+      for (std::size_t i = run * searchRun; i < std::min(withinReach.size(), (run + 1) * searchRun); ++i) {
+        const Eigen::Vector3f& p = under.mesh->vertices[withinReach[i]];
+        const ClosestPoint c = nearest(p);
+        if (c.triangle == ClosestPoint::kNoTriangle) continue;
+        reached[i] = 1;
+        const Eigen::Vector3f n = faceNormal(garment, c.triangle);
+        // Well inside the nearest triangle is inside the garment; only the rest need the volume's vote.
+        if ((p - c.point).dot(n) <= -sigma || volume.contains(p)) continue;
+        const Eigen::Vector3f by = (std::max(0.0f, (p - c.point).dot(n)) + sigma) * n;
+        std::lock_guard lock(merge);
+        for (std::uint32_t v : garment.triangles[c.triangle]) pushes.emplace_back(v, by);
+      }
       return {};
     });
     if (pushes.empty()) break;
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < withinReach.size(); ++i)
+      if (reached[i]) withinReach[kept++] = withinReach[i];
+    withinReach.resize(kept);
     report.layerVerticesThrough += pushes.size() / 3;
     // Each garment vertex moves by the largest push it was given.
     std::vector<Eigen::Vector3f> largest(garment.vertices.size(), Eigen::Vector3f::Zero());
