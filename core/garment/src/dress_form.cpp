@@ -3,12 +3,19 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <mutex>
+#include <unordered_map>
 
 namespace scanstation::garment {
 
 namespace {
 
 constexpr std::size_t partVotes = 16;  // points of a contour whose nearest faces name its part
+
+// Heights of sections kept, at most: a body's grid has about a hundred, and the levels an edit
+// moves (a dragged hem) come on top. Past this the cache starts again, rather than keep every
+// height a long drag passed through.
+constexpr std::size_t keptSections = 512;
 
 }  // namespace
 
@@ -38,9 +45,19 @@ Result<BodyLevels> bodyLevels(const body::KeyLevels& k, const body::Measurements
   return l;
 }
 
+struct DressForm::SectionCache {
+  std::mutex mutex;
+  std::unordered_map<float, std::vector<PartContour>> sections;
+};
+
 DressForm::DressForm(const body::BodySurface& surface, std::unique_ptr<body::SurfaceSections> sections, MeshDistanceQuery distance,
                      BodyLevels levels)
-    : surface_(&surface), sections_(std::move(sections)), distance_(std::move(distance)), levels_(levels) {}
+    : surface_(&surface), sections_(std::move(sections)), kept_(std::make_unique<SectionCache>()), distance_(std::move(distance)),
+      levels_(levels) {}
+
+DressForm::DressForm(DressForm&&) noexcept = default;
+DressForm& DressForm::operator=(DressForm&&) noexcept = default;
+DressForm::~DressForm() = default;
 
 Result<DressForm> DressForm::create(const body::BodySurface& surface, const BodyLevels& levels) {
   if (surface.faceParts.size() != surface.mesh.triangles.size() || surface.vertexParts.size() != surface.mesh.vertices.size())
@@ -53,6 +70,18 @@ Result<DressForm> DressForm::create(const body::BodySurface& surface, const Body
 }
 
 std::vector<PartContour> DressForm::sectionAt(float y) const {
+  {
+    std::lock_guard lock(kept_->mutex);
+    if (auto found = kept_->sections.find(y); found != kept_->sections.end()) return found->second;
+  }
+  std::vector<PartContour> out = cutAt(y);
+  std::lock_guard lock(kept_->mutex);
+  if (kept_->sections.size() >= keptSections) kept_->sections.clear();
+  kept_->sections.emplace(y, out);
+  return out;
+}
+
+std::vector<PartContour> DressForm::cutAt(float y) const {
   std::vector<PartContour> out;
   for (body::Contour& contour : sections_->section(body::SectionPlane::horizontal(y))) {
     std::array<std::size_t, body::bodyPartCount> votes{};

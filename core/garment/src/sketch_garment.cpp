@@ -126,7 +126,7 @@ class SketchBuilder {
     std::vector<PartLevel> levels(heights.size());
     for (std::size_t i = 0; i < heights.size(); ++i) {
       const float y = heights[i];
-      const std::vector<PartContour>& section = sectionAt(y);
+      const std::vector<PartContour> section = form_.sectionAt(y);
       Ring base = y >= bottom_ && y <= top_ ? trunkBase(section, y) : Ring{};
       if (const auto above = fallen.lower_bound(y); !base.empty() && above != fallen.end()) {
         base.insert(base.end(), above->second.begin(), above->second.end());
@@ -287,13 +287,6 @@ class SketchBuilder {
   float gridY(long k) const { return b_.floor + levelSpacingMm * float(k); }
   long gridIndexAbove(float y) const { return long(std::ceil((y - b_.floor) / levelSpacingMm)); }
 
-  // The surface's section at y, once per build: the grid's levels are met twice.
-  const std::vector<PartContour>& sectionAt(float y) const {
-    auto found = sections_.find(y);
-    if (found == sections_.end()) found = sections_.emplace(y, form_.sectionAt(y)).first;
-    return found->second;
-  }
-
   // At each grid level from the hanging level down to `lowest`, the hull of the trunk's sections
   // there and at every grid level above it: where cloth hanging from that level falls. Of the body
   // alone, on the grid alone, so that no edit of the outline moves it.
@@ -302,7 +295,7 @@ class SketchBuilder {
     Ring hull;
     for (long k = gridIndexAbove(hangY_ + 1e-3f) - 1; gridY(k) >= lowest - levelSpacingMm; --k) {
       const float y = gridY(k);
-      Ring base = trunkBase(sectionAt(y), y);
+      Ring base = trunkBase(form_.sectionAt(y), y);
       base.insert(base.end(), hull.begin(), hull.end());
       if (base.size() >= 3) hull = resampleRing(body::convexHull(std::move(base)), sectionEdgeMm);
       if (!hull.empty()) out[y] = hull;
@@ -426,7 +419,6 @@ class SketchBuilder {
   std::vector<std::vector<Point2>> sampled_;  // per curve
   std::array<std::vector<Point2>, 2> trunkSides_;  // the trunk's low and high sides, sampled (empty where not drawn)
   std::vector<Sleeve> sleeves_;
-  mutable std::map<float, std::vector<PartContour>> sections_;
   float bottom_ = 0, top_ = 0, hangY_ = 0, flareStart_ = 0, flareFull_ = 0;
 };
 

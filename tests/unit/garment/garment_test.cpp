@@ -6,12 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <optional>
 
 #include "fitting_bodies.hpp"
+#include "mesh_openings.hpp"
 #include "scanstation/garment/fit.hpp"
 #include "scanstation/garment/length_stroke.hpp"
 #include "scanstation/mesh/mesh_smoothing.hpp"
@@ -180,6 +182,26 @@ TEST(Layers, TShirtOverTrousersStaysOutsideThem) {
     ASSERT_FALSE(inTrousers[v]) << "shirt vertex " << v << " at " << q.transpose() << " is inside the trousers";
     ASSERT_GE(trousersDistance.distance(q), options.sigmaMm - 0.05f) << "shirt vertex " << v;
   }
+}
+
+// The form keeps the sections it cut: a section asked for again, or after the form has kept so
+// many that it started again, is the section a new form cuts.
+TEST(DressForm, ASectionAskedForAgainIsTheOneCutTheFirstTime) {
+  const FittingBody& b = fittingBody("mh_female_average");
+  const DressForm fresh = DressForm::create(b.body.surface, b.levels).value();
+  const auto same = [](const std::vector<PartContour>& x, const std::vector<PartContour>& y) {
+    return x.size() == y.size() && std::ranges::equal(x, y, [](const PartContour& a, const PartContour& c) {
+             return a.part == c.part && a.contour.points == c.contour.points;
+           });
+  };
+  const float low = b.levels.ankle, high = b.levels.neck;
+  for (int pass = 0; pass < 2; ++pass)
+    for (int i = 0; i < 700; i += pass ? 50 : 1) {
+      const float y = low + (high - low) * float(i) / 700;
+      const std::vector<PartContour> kept = b.form->sectionAt(y);
+      ASSERT_FALSE(kept.empty()) << "at " << y;
+      if (i % 50 == 0) EXPECT_TRUE(same(kept, fresh.sectionAt(y))) << "at " << y << ", pass " << pass;
+    }
 }
 
 TEST(Library, HasFiveGarmentsWhoseDefaultsAreInTheirRanges) {

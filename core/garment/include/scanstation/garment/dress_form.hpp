@@ -30,11 +30,16 @@ class DressForm {
  public:
   // `surface` (with its face and vertex parts) must outlive the form.
   static Result<DressForm> create(const body::BodySurface& surface, const BodyLevels& levels);
+  DressForm(DressForm&&) noexcept;
+  DressForm& operator=(DressForm&&) noexcept;
+  ~DressForm();
 
   const body::BodySurface& surface() const { return *surface_; }
   const BodyLevels& levels() const { return levels_; }
   const MeshDistanceQuery& distance() const { return distance_; }
   // The surface's exact contours at height y, each with the part most of its faces there have.
+  // Kept for the next call at the same y (thread-safe): a sketch's body-fixed grid asks for the
+  // same heights on every rebuild, every frame of a drag.
   std::vector<PartContour> sectionAt(float y) const;
   // The surface's contours in any plane (a strap's, front to back over a shoulder).
   std::vector<body::Contour> sectionThrough(const body::SectionPlane& plane) const { return sections_->section(plane); }
@@ -42,8 +47,12 @@ class DressForm {
  private:
   DressForm(const body::BodySurface& surface, std::unique_ptr<body::SurfaceSections> sections, MeshDistanceQuery distance,
             BodyLevels levels);
+  struct SectionCache;
+  std::vector<PartContour> cutAt(float y) const;  // sectionAt, uncached
+
   const body::BodySurface* surface_;
   std::unique_ptr<body::SurfaceSections> sections_;
+  std::unique_ptr<SectionCache> kept_;  // behind a pointer: the form stays movable
   MeshDistanceQuery distance_;
   BodyLevels levels_;
 };
