@@ -34,7 +34,7 @@ target_link_libraries(scanstation_refinement_bench PRIVATE scanstation::mesh ben
 # The garment library and sketched garments on a default body: pattern, refinement, penetration.
 add_executable(scanstation_garment_bench garment_bench.cpp)
 target_compile_definitions(scanstation_garment_bench PRIVATE SCANSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(scanstation_garment_bench PRIVATE scanstation::garment scanstation::dressing scanstation::io scanstation_drawn_sketches benchmark::benchmark
+target_link_libraries(scanstation_garment_bench PRIVATE scanstation::garment scanstation::dressing scanstation_fitting_bodies scanstation_drawn_sketches benchmark::benchmark
   scanstation_warnings)
 
 # scanstationd under load while it processes a scan (the daemon tests' recording by default).

@@ -29,3 +29,11 @@ add_dependencies(scanstation_daemon_support scanstationd)
 add_library(scanstation_drawn_sketches STATIC drawn_sketches.cpp)
 target_include_directories(scanstation_drawn_sketches PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scanstation_drawn_sketches PUBLIC scanstation::garment PRIVATE scanstation_warnings)
+
+# The semantic bodies garments are fitted to, from the shipped meshes and from scans of them: for
+# the garment tests and benchmark.
+add_library(scanstation_fitting_bodies STATIC fitting_bodies.cpp)
+target_include_directories(scanstation_fitting_bodies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scanstation_fitting_bodies PUBLIC scanstation::garment scanstation::body
+  PRIVATE scanstation_scan_fixtures scanstation::io scanstation::rig scanstation_warnings)
+target_compile_definitions(scanstation_fitting_bodies PRIVATE SCANSTATION_SOURCE_DIR="${SCANSTATION_TEST_ROOT}")

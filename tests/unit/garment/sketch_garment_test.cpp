@@ -14,6 +14,7 @@
 
 #include "drawn_sketches.hpp"
 #include "fitting_bodies.hpp"
+#include "mesh_openings.hpp"
 #include "scanstation/garment/fit.hpp"
 #include "scanstation/garment/garment_files.hpp"
 #include "scanstation/garment/sketch_garment.hpp"
