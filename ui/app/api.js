@@ -10,6 +10,10 @@ export class ApiError extends Error {
   }
 }
 
+// The browser keeps 250 records of requests' timings, then no more: over a day, the old ones go.
+if (typeof performance !== 'undefined' && performance.addEventListener)
+  performance.addEventListener('resourcetimingbufferfull', () => performance.clearResourceTimings());
+
 export class StationApi {
   constructor(base = '') {
     this.base = base;
@@ -36,6 +40,13 @@ export class StationApi {
     throw new ApiError(response.status, code, message);
   }
 
+  // What the daemon itself took over its latest answer from `path` (its Server-Timing header), in
+  // ms; null where the browser has no such record.
+  daemonMs(path) {
+    const entry = performance.getEntriesByName(new URL(this.base + path, location.href).href, 'resource').at(-1);
+    return entry?.serverTiming?.find((t) => t.name === 'handler')?.duration ?? null;
+  }
+
   async json(method, path, body) {
     return (await this.request(method, path, body)).json();
   }
@@ -51,9 +62,10 @@ export class StationApi {
   measurements(id) { return this.json('GET', `/api/v1/scans/${id}/measurements`); }
   bodyGlb(id) { return this.bytes(`/api/v1/scans/${id}/body.glb`); }
   library(scanId) { return this.json('GET', `/api/v1/garments?scan=${encodeURIComponent(scanId)}`); }
-  garments(scanId) { return this.json('GET', `/api/v1/scans/${scanId}/garments`); }
+  garmentsPath(scanId) { return `/api/v1/scans/${scanId}/garments`; }
+  garments(scanId) { return this.json('GET', this.garmentsPath(scanId)); }
   garment(scanId, gid) { return this.json('GET', `/api/v1/scans/${scanId}/garments/${gid}`); }
-  addGarment(scanId, request) { return this.json('POST', `/api/v1/scans/${scanId}/garments`, request); }
+  addGarment(scanId, request) { return this.json('POST', this.garmentsPath(scanId), request); }
   changeGarment(scanId, gid, change) { return this.json('PATCH', `/api/v1/scans/${scanId}/garments/${gid}`, change); }
   removeGarment(scanId, gid) { return this.json('DELETE', `/api/v1/scans/${scanId}/garments/${gid}`); }
   garmentGlb(scanId, gid) { return this.bytes(`/api/v1/scans/${scanId}/garments/${gid}.glb`); }

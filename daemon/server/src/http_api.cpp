@@ -4,6 +4,8 @@
 #include <sys/socket.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <regex>
@@ -282,7 +284,14 @@ struct HttpApi::Impl {
     if (req.matches.size() > 1) caller.scanId = req.matches[1];
     if (req.matches.size() > 2) caller.garmentId = req.matches[2];
     if (auto denied = authorize(route.info.access, req, caller)) return sendError(res, *denied);
+    const auto started = std::chrono::steady_clock::now();
     (this->*route.handle)(req, res, caller);
+    // What the daemon itself took, waiting for a garment being fitted included: the UI's latency
+    // figures (and a browser's developer tools) tell it apart from the network and the page.
+    char timing[48];
+    std::snprintf(timing, sizeof timing, "handler;dur=%.1f",
+                  std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count());
+    res.set_header("Server-Timing", timing);
   }
 
   bool isOperator(std::string_view token) const {
@@ -583,7 +592,7 @@ Result<std::unique_ptr<HttpApi>> HttpApi::bind(const HttpOptions& options, ScanS
     sendError(res, {500, "internal", "the request failed inside the daemon: " + what});
   });
   server.set_logger([](const Request& req, const Response& res) {
-    logger("http")->debug("{} {} -> {}", req.method, req.path, res.status);
+    logger("http")->debug("{} {} -> {} ({})", req.method, req.path, res.status, res.get_header_value("Server-Timing"));
   });
   impl->addRoutes();
   std::error_code ec;

@@ -6,6 +6,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <regex>
+
 #include "daemon_fixture.hpp"
 
 namespace scanstation::test {
@@ -105,6 +107,17 @@ TEST_F(DaemonRequests, GarbageOnTheSocketLeavesTheDaemonServing) {
   auto status = client().Get("/api/v1/status");
   ASSERT_TRUE(status);
   EXPECT_EQ(status->status, 200);
+}
+
+TEST_F(DaemonRequests, EveryApiAnswerSaysHowLongTheDaemonTookOverIt) {
+  httplib::Client c = client();
+  for (const auto& response : {c.Get("/api/v1/status"), c.Post("/api/v1/scans", "{}", "application/json")}) {
+    ASSERT_TRUE(response);
+    const std::string timing = response->get_header_value("Server-Timing");
+    std::smatch duration;
+    ASSERT_TRUE(std::regex_match(timing, duration, std::regex(R"(handler;dur=(\d+\.\d))"))) << "'" << timing << "'";
+    EXPECT_LT(std::stod(duration[1]), 60000.0);
+  }
 }
 
 TEST_F(DaemonRequests, TheUiIsServedAtTheRootAndItsScriptsUncompressed) {

@@ -36,11 +36,12 @@ export function sketchScreen(station) {
         await station.wardrobe.show(record);
         if (!refined && strokeEndedAt !== null) {
           const ended = strokeEndedAt, shown = performance.now();
+          const daemon = station.api.daemonMs(station.api.garmentsPath(station.session.scanId));
           strokeEndedAt = null;
           // The viewer draws in the next animation frame, before this callback of the same frame.
           requestAnimationFrame(() => {
             const now = performance.now();
-            station.figures.strokeToPreview.push({totalMs: now - ended, fitMs: answered - ended, meshMs: shown - answered, frameMs: now - shown});
+            station.figures.strokeToPreview.push({totalMs: now - ended, fitMs: answered - ended, daemonMs: daemon, meshMs: shown - answered, frameMs: now - shown});
           });
         }
         // The canvas edits its own copy: the record keeps the outline as the daemon fitted it.
