@@ -21,6 +21,21 @@ StartedScanResponse DaemonTest::postScan(const DaemonProcess& daemon) {
   return started;
 }
 
+void DaemonWithAScan::SetUp() {
+  daemon_ = start(daemonSettings());
+  ASSERT_TRUE(daemon_->running()) << daemon_->log();
+  events_ = std::make_unique<EventStream>(daemon_->port());
+  ASSERT_TRUE(events_->open());
+  scan_ = postScan(*daemon_);
+  const auto end = events_->waitForScanEnd(scan_.id);
+  ASSERT_TRUE(end.has_value());
+  ASSERT_EQ(end->data["state"], "ready") << daemon_->log();
+}
+
+nlohmann::json parse(const httplib::Result& response) {
+  return response ? nlohmann::json::parse(response->body, nullptr, false) : nlohmann::json();
+}
+
 std::size_t DaemonTest::rowsOfScan(const std::string& id) const {
   sqlite3* db = nullptr;
   const fs::path file = dataFolder() / "scans.db";

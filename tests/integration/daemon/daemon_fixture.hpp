@@ -45,4 +45,19 @@ class DaemonTest : public ::testing::Test {
   TempFolder temp_;
 };
 
+// A daemon (started with daemonSettings()) with one customer scan, ready.
+class DaemonWithAScan : public DaemonTest {
+ protected:
+  void SetUp() override;
+  virtual DaemonSettings daemonSettings() const { return settings(); }
+  httplib::Headers customer() const { return authorization(scan_.token); }
+
+  std::unique_ptr<DaemonProcess> daemon_;
+  std::unique_ptr<EventStream> events_;
+  StartedScanResponse scan_;
+};
+
+// A response's body as JSON (discarded, not thrown, where it is none; null without a response).
+nlohmann::json parse(const httplib::Result& response);
+
 }  // namespace scanstation::test

@@ -13,10 +13,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json parse(const httplib::Result& response) {
-  return response ? json::parse(response->body, nullptr, false) : json();
-}
-
 TEST_F(DaemonTest, ScanFromConsentToDeletion) {
   auto daemon = start(settings());
   ASSERT_TRUE(daemon->running()) << daemon->log();

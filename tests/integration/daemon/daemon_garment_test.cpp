@@ -19,8 +19,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json parse(const httplib::Result& response) { return response ? json::parse(response->body, nullptr, false) : json(); }
-
 tinygltf::Model readGlb(const std::string& bytes) {
   tinygltf::TinyGLTF reader;
   tinygltf::Model model;
@@ -31,32 +29,16 @@ tinygltf::Model readGlb(const std::string& bytes) {
   return model;
 }
 
-// A daemon with one ready customer scan.
-class DaemonGarments : public DaemonTest {
+// A daemon with one ready customer scan, and its garments.
+class DaemonGarments : public DaemonWithAScan {
  protected:
-  void SetUp() override {
-    daemon_ = start(daemonSettings());
-    ASSERT_TRUE(daemon_->running()) << daemon_->log();
-    events_ = std::make_unique<EventStream>(daemon_->port());
-    ASSERT_TRUE(events_->open());
-    scan_ = postScan(*daemon_);
-    const auto end = events_->waitForScanEnd(scan_.id);
-    ASSERT_TRUE(end.has_value());
-    ASSERT_EQ(end->data["state"], "ready") << daemon_->log();
-  }
-  virtual DaemonSettings daemonSettings() const { return settings(); }
   std::string garments() const { return "/api/v1/scans/" + scan_.id + "/garments"; }
-  httplib::Headers customer() const { return authorization(scan_.token); }
   // POST of a garment; checks the answer against the API document.
   httplib::Result post(const std::string& body) const {
     auto r = daemon_->client().Post(garments(), customer(), body, "application/json");
     EXPECT_TRUE(r && conformsToApi("POST", "/api/v1/scans/{id}/garments", r->status, r->body)) << (r ? r->body : "no response");
     return r;
   }
-
-  std::unique_ptr<DaemonProcess> daemon_;
-  std::unique_ptr<EventStream> events_;
-  StartedScanResponse scan_;
 };
 
 TEST_F(DaemonGarments, PatternGarmentsFromTheLibraryToTheSceneAndAway) {
