@@ -120,8 +120,9 @@ int main(int argc, char** argv) {
   if (!scans) return exitWithError(scans.error().message);
   GarmentService garments(**store, events);
 
-  auto http = HttpApi::bind({config->listen, config->maxRequestBytes, config->uiFolder, config->operatorToken}, **scans,
-                            garments, **store, events);
+  auto http = HttpApi::bind({config->listen, config->maxRequestBytes, config->uiFolder, config->operatorToken, config->apiFromNetwork,
+                             config->shareHost, config->shareLinkLifetime},
+                            **scans, garments, **store, events);
   if (!http) return exitWithError(http.error().message);
   (*http)->start();
   const std::string address = "http://" + config->listen.host + ":" + std::to_string((*http)->port());

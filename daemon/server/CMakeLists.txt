@@ -10,7 +10,7 @@ scanstation_module(NAME dressing
   PUBLIC_DEPS scanstation::body scanstation::garment scanstation::io)
 scanstation_module(NAME server
   SOURCES src/config.cpp src/scan_record.cpp src/store.cpp src/event_bus.cpp src/access.cpp
-    src/scan_service.cpp src/garment_service.cpp src/http_api.cpp src/systemd.cpp
+    src/scan_service.cpp src/garment_service.cpp src/http_api.cpp src/share_links.cpp src/share_page.cpp src/systemd.cpp
   PUBLIC_DEPS scanstation::pipeline scanstation::body scanstation::dressing
   PRIVATE_DEPS scanstation::common scanstation::garment tomlplusplus::tomlplusplus SQLite::SQLite3 PkgConfig::HTTPLIB PkgConfig::SYSTEMD
     spdlog::spdlog)

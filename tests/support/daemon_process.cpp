@@ -61,11 +61,12 @@ std::string readAll(const fs::path& file) {
 }  // namespace
 
 std::string daemonConfig(const DaemonSettings& s) {
-  return "[server]\nlisten = \"127.0.0.1:0\"\nmax_request_bytes = " + std::to_string(s.maxRequestBytes) +
+  return "[server]\nlisten = \"" + s.listenHost + ":0\"\napi_from_network = " + (s.apiFromNetwork ? "true" : "false") +
+         "\nmax_request_bytes = " + std::to_string(s.maxRequestBytes) +
          "\nui = \"" SCANSTATION_SOURCE_DIR "/ui\"\n"
          "[store]\ndata = \"" + s.dataFolder.string() + "\"\nretention_seconds = " + std::to_string(s.retentionSeconds) +
          "\n[rig]\nbackend = \"" + s.rigBackend + "\"\n[access]\noperator_token = \"" + kOperatorToken +
-         "\"\n[log]\nlevel = \"info\"\n";
+         "\"\n" + (s.shareHost.empty() ? "" : "[downloads]\nshare_host = \"" + s.shareHost + "\"\n") + "[log]\nlevel = \"info\"\n";
 }
 
 DaemonProcess::DaemonProcess(const DaemonSettings& settings) {
@@ -81,7 +82,7 @@ DaemonProcess::DaemonProcess(const DaemonSettings& settings) {
   // Readiness: the line the daemon prints once its socket is bound.
   std::FILE* out = ::fdopen(pipeFds[0], "r");
   char line[256];
-  const std::string prefix = "listening on http://127.0.0.1:";
+  const std::string prefix = "listening on http://" + settings.listenHost + ":";
   while (std::fgets(line, sizeof line, out) != nullptr) {
     const std::string text = line;
     if (text.starts_with(prefix)) {

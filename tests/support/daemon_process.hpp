@@ -27,11 +27,14 @@ struct DaemonSettings {
   std::string rigBackend;           // sim:RECORDING[?faults]
   int retentionSeconds = 86400;
   std::size_t maxRequestBytes = 4096;
+  std::string listenHost = "127.0.0.1";
+  bool apiFromNetwork = false;
+  std::string shareHost;  // [downloads] share_host; empty: download links off
   std::vector<std::string> extraArguments;
   std::vector<std::pair<std::string, std::string>> environment;  // set for the daemon alone
 };
 
-// The config file's text for these settings (listening on 127.0.0.1:0).
+// The config file's text for these settings (listening on port 0 of listenHost).
 std::string daemonConfig(const DaemonSettings& settings);
 
 class DaemonProcess {

@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <functional>
 #include <map>
@@ -70,6 +71,19 @@ class SectionReader {
       return fail(wrong(node, key, "too short: at least " + std::to_string(kMinimumTokenLength) + " characters"));
     return v;
   }
+  Result<bool> boolean(const toml::node& node, const std::string& key) const {
+    if (auto v = node.value<bool>(); v && node.is_boolean()) return *v;
+    return fail(wrong(node, key, "expected true or false"));
+  }
+  // A host name or an IP address, as a phone would be given it: no scheme, port or path.
+  Result<std::string> host(const toml::node& node, const std::string& key) const {
+    auto v = text(node, key);
+    if (!v) return fail(v.error());
+    const bool plain = std::ranges::all_of(*v, [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == ':'; });
+    if (!plain || v->size() > 253)
+      return fail(wrong(node, key, "'" + *v + "': expected a host name or an IP address (no http://, port or path)"));
+    return v;
+  }
   Result<std::string> logLevel(const toml::node& node, const std::string& key) const {
     auto v = text(node, key);
     if (!v) return fail(v.error());
@@ -100,7 +114,7 @@ Status readSections(const toml::table& root, const std::map<std::string, std::ma
     const std::string section(sectionKey.str());
     const auto known = sections.find(section);
     if (known == sections.end() || !sectionNode.is_table())
-      return fail(reader.wrong(sectionNode, section, "unknown section ([server], [store], [rig], [access], [log])"));
+      return fail(reader.wrong(sectionNode, section, "unknown section ([server], [store], [rig], [access], [downloads], [log])"));
     for (const auto& [key, node] : *sectionNode.as_table()) {
       const std::string name = section + "." + std::string(key.str());
       const auto keyReader = known->second.find(std::string(key.str()));
@@ -121,6 +135,11 @@ Status checkComplete(const DaemonConfig& config, const std::string& source) {
   if (config.rigBackend.empty()) return missing("rig.backend");
   if (config.uiFolder.empty()) return missing("server.ui");
   if (config.operatorToken.empty()) return missing("access.operator_token");
+  // A link to an address the daemon does not listen beyond would open nothing on a phone.
+  if (!config.shareHost.empty() && !isLoopback(config.shareHost) && isLoopback(config.listen.host))
+    return fail(ErrorCode::InvalidInput, source + ": downloads.share_host: phones are to reach the station at " + config.shareHost +
+                                             ", but it listens on " + config.listen.host +
+                                             ", which only the station itself reaches (server.listen: 0.0.0.0 or that address)");
   return {};
 }
 
@@ -139,6 +158,11 @@ Result<ListenAddress> parseListenAddress(std::string_view text) {
   if (port.empty() || ec != std::errc() || end != port.data() + port.size() || address.port < 0 || address.port > 65535)
     return wrong("the port must be a number from 0 to 65535 (0: any free port)");
   return address;
+}
+
+bool isLoopback(std::string_view host) {
+  if (host.starts_with("::ffff:")) host.remove_prefix(7);
+  return host == "localhost" || host.starts_with("127.") || host == "::1";
 }
 
 Result<DaemonConfig> parseConfig(std::string_view text, const fs::path& source) {
@@ -171,6 +195,7 @@ Result<DaemonConfig> parseConfig(std::string_view text, const fs::path& source) 
   const std::map<std::string, std::map<std::string, KeyReader>> sections = {
       {"server",
        {{"listen", key(config.listen, method(&SectionReader::listen))},
+        {"api_from_network", key(config.apiFromNetwork, method(&SectionReader::boolean))},
         {"max_request_bytes", key(config.maxRequestBytes, integer(1024, 64 << 20))},
         {"ui", key(config.uiFolder, path)}}},
       {"store",
@@ -181,6 +206,9 @@ Result<DaemonConfig> parseConfig(std::string_view text, const fs::path& source) 
         {"definition", key(config.rigDefinition, path)},
         {"frame_timeout_ms", key(config.frameTimeout, integer(1, 60'000))}}},
       {"access", {{"operator_token", key(config.operatorToken, method(&SectionReader::secret))}}},
+      {"downloads",
+       {{"share_host", key(config.shareHost, method(&SectionReader::host))},
+        {"link_seconds", key(config.shareLinkLifetime, integer(1, 24 * 3600))}}},
       {"log", {{"level", key(config.logLevel, method(&SectionReader::logLevel))}}},
   };
   if (auto ok = readSections(root, sections, reader); !ok) return fail(ok.error());

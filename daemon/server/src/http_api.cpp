@@ -17,6 +17,8 @@
 #include "scanstation/common/logging.hpp"
 #include "scanstation/io/recording.hpp"
 #include "scanstation/server/access.hpp"
+#include "scanstation/server/share_links.hpp"
+#include "scanstation/server/share_page.hpp"
 
 namespace scanstation::server {
 namespace {
@@ -191,9 +193,10 @@ Result<GarmentRequest> garmentRequestFromJson(const std::string& text, GarmentBo
 
 // Who is calling, once the route's access check passed.
 struct Caller {
-  std::string actor;      // "public", "customer", "operator"
-  std::string scanId;     // the {id} of the path, when it has one
+  std::string actor;      // "public", "customer", "operator", "share-link"
+  std::string scanId;     // the {id} of the path, when it has one (the scan of a {token})
   std::string garmentId;  // the {gid} of the path, when it has one
+  std::int64_t linkEndsAtMs = 0;  // a share link's, Unix time
 };
 
 }  // namespace
@@ -214,8 +217,10 @@ struct HttpApi::Impl {
   int port = 0;
   std::thread listener;
 
+  ShareLinks shares;
+
   Impl(HttpOptions o, ScanService& s, GarmentService& g, Store& st, EventBus& e)
-      : options(std::move(o)), scans(s), garments(g), store(st), events(e) {}
+      : options(std::move(o)), scans(s), garments(g), store(st), events(e), shares(options.shareLinkLifetime, unixMillisecondsNow) {}
 
   // The one table of the API: every endpoint, who may call it, what answers it.
   static const std::vector<Route>& routes() {
@@ -237,6 +242,12 @@ struct HttpApi::Impl {
         {{"GET", "/api/v1/scans/{id}/scene.glb", Access::ScanOwner}, &Impl::getSceneGlb},
         {{"GET", "/api/v1/scans/{id}/scene.obj", Access::ScanOwner}, &Impl::getSceneObj},
         {{"GET", "/api/v1/scans/{id}/scene.mtl", Access::ScanOwner}, &Impl::getSceneMtl},
+        {{"POST", "/api/v1/scans/{id}/share", Access::ScanOwner}, &Impl::postShare},
+        {{"GET", "/share/{token}", Access::ShareLink}, &Impl::getSharePage},
+        {{"GET", "/share/{token}/scene.glb", Access::ShareLink}, &Impl::getSceneGlb},
+        {{"GET", "/share/{token}/scene.obj", Access::ShareLink}, &Impl::getSceneObj},
+        {{"GET", "/share/{token}/scene.mtl", Access::ShareLink}, &Impl::getSceneMtl},
+        {{"GET", "/share/{token}/measurements.json", Access::ShareLink}, &Impl::getSharedMeasurements},
         {{"GET", "/api/v1/operator/scans", Access::Operator}, &Impl::listScans},
         {{"DELETE", "/api/v1/operator/scans", Access::Operator}, &Impl::deleteAllScans},
         {{"POST", "/api/v1/operator/test-scan", Access::Operator}, &Impl::postTestScan},
@@ -247,7 +258,7 @@ struct HttpApi::Impl {
 
   static std::string routePattern(const std::string& path) {
     std::string pattern = std::regex_replace(path, std::regex(R"(\{gid\})"), kGarmentIdPattern);
-    pattern = std::regex_replace(pattern, std::regex(R"(\{id\})"), kIdPattern);
+    pattern = std::regex_replace(pattern, std::regex(R"(\{(id|token)\})"), kIdPattern);
     return std::regex_replace(pattern, std::regex(R"(\.)"), R"(\.)");
   }
 
@@ -283,9 +294,10 @@ struct HttpApi::Impl {
     Caller caller;
     if (req.matches.size() > 1) caller.scanId = req.matches[1];
     if (req.matches.size() > 2) caller.garmentId = req.matches[2];
-    if (auto denied = authorize(route.info.access, req, caller)) return sendError(res, *denied);
     const auto started = std::chrono::steady_clock::now();
-    (this->*route.handle)(req, res, caller);
+    if (auto denied = authorize(route.info.access, req, caller)) sendError(res, *denied);
+    else (this->*route.handle)(req, res, caller);
+    if (route.info.access == Access::ShareLink && res.status >= 400) asProblemPage(res);
     // What the daemon itself took, waiting for a garment being fitted included: the UI's latency
     // figures (and a browser's developer tools) tell it apart from the network and the page.
     char timing[48];
@@ -301,6 +313,7 @@ struct HttpApi::Impl {
   std::optional<HttpError> authorize(Access access, const Request& req, Caller& caller) const {
     caller.actor = "public";
     if (access == Access::Public) return std::nullopt;
+    if (access == Access::ShareLink) return openShareLink(caller);
     const std::string header = req.get_header_value("Authorization");
     const std::string_view token = bearerToken(header);
     if (token.empty())
@@ -319,6 +332,31 @@ struct HttpApi::Impl {
     return std::nullopt;
   }
 
+  // The path's {token} to the scan it opens, if it still does.
+  std::optional<HttpError> openShareLink(Caller& caller) const {
+    const auto link = shares.open(caller.scanId);
+    auto scan = link ? store.findScan(link->scanId) : Result<std::optional<ScanRecord>>(std::nullopt);
+    if (!scan) return httpError(scan.error());
+    if (!*scan)
+      return HttpError{404, "not_found", "This download link has ended. A link works for " + std::to_string(shares.lifetime().count() / 60) +
+                                             " minutes, and ends when its scan is deleted or the station restarts."};
+    caller.scanId = (*scan)->id;
+    caller.actor = "share-link";
+    caller.linkEndsAtMs = link->expiresAtMs;
+    return std::nullopt;
+  }
+
+  // A phone opened the link: an error reads as a page, not as the API's JSON.
+  static void asProblemPage(Response& res) {
+    std::string message = "The station could not answer (" + std::to_string(res.status) + ").";
+    try {
+      message = nlohmann::json::parse(res.body).at("error").at("message").get<std::string>();
+    } catch (const nlohmann::json::exception&) {
+    }
+    const char* title = res.status == 404 ? "This link has ended" : res.status == 409 ? "Your scan is not ready" : "Something went wrong";
+    res.set_content(shareProblemPage(title, message), "text/html; charset=utf-8");
+  }
+
   // The scan of the path, or the error that answers the request instead.
   std::optional<ScanRecord> findScan(const Caller& caller, Response& res) const {
     auto scan = store.findScan(caller.scanId);
@@ -330,13 +368,18 @@ struct HttpApi::Impl {
     return *scan;
   }
 
-  // A file of a ready scan; anything earlier has no complete file to give.
-  void sendScanFile(const Caller& caller, Response& res, const fs::path& relative, const char* contentType) {
+  // A ready scan of the path; anything earlier has no complete file to give.
+  std::optional<ScanRecord> findReadyScan(const Caller& caller, Response& res) const {
     auto scan = findScan(caller, res);
+    if (!scan || scan->state == ScanState::Ready) return scan;
+    sendError(res, {409, "not_ready", "scan " + scan->id + " is " + std::string(toString(scan->state)) +
+                                          (scan->state == ScanState::Failed ? ": " + scan->failure : "")});
+    return std::nullopt;
+  }
+
+  void sendScanFile(const Caller& caller, Response& res, const fs::path& relative, const char* contentType) {
+    auto scan = findReadyScan(caller, res);
     if (!scan) return;
-    if (scan->state != ScanState::Ready)
-      return sendError(res, {409, "not_ready", "scan " + scan->id + " is " + std::string(toString(scan->state)) +
-                                                   (scan->state == ScanState::Failed ? ": " + scan->failure : "")});
     auto bytes = readFile(store.scanFolder(scan->id) / relative);
     if (!bytes) return sendError(res, httpError(bytes.error()));
     res.set_content(std::move(*bytes), contentType);
@@ -360,6 +403,7 @@ struct HttpApi::Impl {
                 {"heads", heads},
                 {"groups", station.schedule}}},
               {"store", {{"retention_seconds", station.retention.count()}}},
+              {"downloads", {{"share", !options.shareHost.empty()}, {"link_seconds", shares.lifetime().count()}}},
               {"current_scan", station.current ? scanToJson(*station.current) : nlohmann::json(nullptr)},
               {"versions",
                {{"scanstation", SCANSTATION_VERSION}, {"api", "v1"}, {"recording_format", kRecordingVersion}}}});
@@ -527,6 +571,35 @@ struct HttpApi::Impl {
     sendDownload(res, std::move(obj->mtl), "model/mtl", "scene.mtl");
   }
 
+  // A download link for the customer's phone: the screen shows it as a QR code.
+  void postShare(const Request&, Response& res, const Caller& caller) {
+    if (options.shareHost.empty())
+      return sendError(res, {409, "sharing_off", "download links are off on this station (downloads.share_host is not set)"});
+    auto scan = findReadyScan(caller, res);
+    if (!scan) return;
+    const ShareLink link = shares.issue(scan->id);
+    if (auto ok = store.audit({unixMillisecondsNow(), caller.actor, "share-link-created", scan->id,
+                               "for " + std::to_string(shares.lifetime().count()) + " s"});
+        !ok)
+      return sendError(res, httpError(ok.error()));
+    const std::string host = options.shareHost.find(':') == std::string::npos ? options.shareHost : "[" + options.shareHost + "]";
+    sendJson(res, 201, {{"url", "http://" + host + ":" + std::to_string(port) + "/share/" + link.token},
+                        {"expires_at_ms", link.expiresAtMs},
+                        {"link_seconds", shares.lifetime().count()}});
+  }
+
+  void getSharePage(const Request& req, Response& res, const Caller& caller) {
+    if (!findReadyScan(caller, res)) return;
+    const auto left = std::chrono::milliseconds(caller.linkEndsAtMs - unixMillisecondsNow());
+    res.set_content(sharePage(req.path, std::chrono::duration_cast<std::chrono::seconds>(left)), "text/html; charset=utf-8");
+  }
+
+  void getSharedMeasurements(const Request& req, Response& res, const Caller& caller) {
+    getMeasurements(req, res, caller);
+    // Not an error (which sets its status; httplib makes the -1 of a plain answer its 200).
+    if (res.status < 300) res.set_header("Content-Disposition", "attachment; filename=\"measurements.json\"");
+  }
+
   void listScans(const Request&, Response& res, const Caller&) {
     auto all = store.listScans();
     if (!all) return sendError(res, httpError(all.error()));
@@ -572,6 +645,15 @@ Result<std::unique_ptr<HttpApi>> HttpApi::bind(const HttpOptions& options, ScanS
   StationServer& server = impl->server;
   server.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
   server.set_payload_max_length(options.maxRequestBytes);
+  // The API starts scans and deletes them: from the network (a station listening beyond itself for
+  // its download links), only those links answer, unless the config opens the rest too.
+  if (!options.apiFromNetwork)
+    server.set_pre_routing_handler([](const Request& req, Response& res) {
+      if (isLoopback(req.remote_addr) || req.path.starts_with("/share/")) return httplib::Server::HandlerResponse::Unhandled;
+      sendError(res, {403, "forbidden", "from the network this station answers only download links (/share/...); "
+                                        "its API and screens are the station's own (server.api_from_network)"});
+      return httplib::Server::HandlerResponse::Handled;
+    });
   server.set_keep_alive_timeout(2);  // idle connections hold a thread, and a stop waits for them
   server.set_keep_alive_max_count(1000);  // a poller keeps its connection, not a reconnect every 5 requests
   server.set_read_timeout(5);

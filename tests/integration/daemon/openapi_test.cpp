@@ -22,11 +22,12 @@ TEST(OpenApi, DocumentsEveryEndpointOfTheTableAndNoOther) {
     ASSERT_TRUE(paths.contains(endpoint.path)) << endpoint.path;
     ASSERT_TRUE(paths[endpoint.path].contains(method)) << endpoint.method << " " << endpoint.path;
     const json& operation = paths[endpoint.path][method];
-    // Public endpoints say so (no security); the others name the token they take.
-    EXPECT_EQ(operation["security"].empty(), endpoint.access == server::Access::Public) << endpoint.path;
-    if (endpoint.access != server::Access::Public) {
-      EXPECT_TRUE(operation["responses"].contains("401")) << endpoint.method << " " << endpoint.path;
-    }
+    // Public endpoints say so (no security), as do a share link's, whose secret is in the path and
+    // which answer 404 where it opens nothing; the others name the token they take.
+    const bool bearer = endpoint.access != server::Access::Public && endpoint.access != server::Access::ShareLink;
+    EXPECT_EQ(operation["security"].empty(), !bearer) << endpoint.path;
+    if (bearer) EXPECT_TRUE(operation["responses"].contains("401")) << endpoint.method << " " << endpoint.path;
+    if (endpoint.access == server::Access::ShareLink) EXPECT_TRUE(operation["responses"].contains("404")) << endpoint.path;
   }
   EXPECT_EQ(documented, server::apiEndpoints().size()) << "the document has an endpoint the daemon does not";
 }

@@ -1,7 +1,10 @@
 // The daemon's config: relative paths taken from the file's folder (the rig's recording too,
-// inside its sim: address), defaults for what the file leaves out, the listen address's forms.
+// inside its sim: address), defaults for what the file leaves out, the listen address's forms,
+// and the download links' host, which phones must be able to reach.
 
 #include <gtest/gtest.h>
+
+#include <fstream>
 
 #include "scanstation/server/config.hpp"
 #include "test_recording.hpp"
@@ -43,6 +46,63 @@ TEST(DaemonConfig, AnAbsoluteSimulatedRecordingStaysAsItIs) {
   text.replace(text.find("sim:../recordings/demo"), 22, "sim:/srv/demo");
   EXPECT_EQ(parseConfig(text, "/etc/scanstation/scanstation.toml").value().rigBackend,
             "sim:/srv/demo?pace=real&timeout=back-mid:0");
+}
+
+TEST(DaemonConfig, DownloadLinksAreOffAndTheApiTheStationsOwnUnlessConfigured) {
+  const auto plain = parseConfig(kMinimal, "/etc/scanstation/scanstation.toml").value();
+  EXPECT_TRUE(plain.shareHost.empty());
+  EXPECT_EQ(plain.shareLinkLifetime, std::chrono::minutes(15));
+  EXPECT_FALSE(plain.apiFromNetwork);
+  const auto shared = parseConfig(std::string(kMinimal) + "[downloads]\nshare_host = \"booth-2.local\"\nlink_seconds = 60\n",
+                                  "/etc/scanstation/scanstation.toml")
+                          .value();
+  EXPECT_EQ(shared.shareHost, "booth-2.local");
+  EXPECT_EQ(shared.shareLinkLifetime, std::chrono::seconds(60));
+}
+
+TEST(DaemonConfig, ADownloadHostIsAHostAloneAndBadValuesAreRefusedByName) {
+  for (const auto& [line, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"share_host = \"http://192.168.1.20\"", "downloads.share_host: 'http://192.168.1.20': expected a host name or an IP address"},
+           {"share_host = \"booth 2\"", "downloads.share_host: 'booth 2': expected a host name"},
+           {"share_host = \"\"", "downloads.share_host: expected a non-empty string"},
+           {"share_host = 7", "downloads.share_host: expected a non-empty string"},
+           {"link_seconds = 0", "downloads.link_seconds: 0 is out of range [1, 86400]"},
+           {"shared = true", "downloads.shared: unknown key (downloads has link_seconds, share_host)"}}) {
+    const auto config = parseConfig(std::string(kMinimal) + "[downloads]\n" + line + "\n", "/etc/scanstation.toml");
+    ASSERT_FALSE(config) << line;
+    EXPECT_NE(config.error().message.find(expected), std::string::npos) << config.error().message;
+    EXPECT_NE(config.error().message.find("/etc/scanstation.toml:"), std::string::npos) << "where: " << config.error().message;
+  }
+  const auto notABool = parseConfig(std::string(kMinimal).replace(1, 9, "[server]\napi_from_network = \"yes\"\n"), "/etc/s.toml");
+  ASSERT_FALSE(notABool);
+  EXPECT_NE(notABool.error().message.find("server.api_from_network: expected true or false"), std::string::npos)
+      << notABool.error().message;
+}
+
+// A link to the station's address on the network opens nothing on a phone while the daemon
+// listens on loopback alone: refused when the daemon starts.
+TEST(DaemonConfig, ADownloadHostTheDaemonDoesNotListenOnIsRefused) {
+  test::TempFolder folder;
+  const auto load = [&](const std::string& listen, const std::string& host) {
+    const auto file = folder.path() / "scanstation.toml";
+    std::string text = kMinimal;
+    text.replace(1, 9, "[server]\nlisten = \"" + listen + "\"\n");
+    std::ofstream(file) << text << "[downloads]\nshare_host = \"" << host << "\"\n";
+    return loadConfig(file, {});
+  };
+  const auto unreachable = load("127.0.0.1:8080", "192.168.1.20");
+  ASSERT_FALSE(unreachable);
+  EXPECT_NE(unreachable.error().message.find("downloads.share_host: phones are to reach the station at 192.168.1.20, but it listens on 127.0.0.1"),
+            std::string::npos)
+      << unreachable.error().message;
+  EXPECT_TRUE(load("0.0.0.0:8080", "192.168.1.20"));
+  EXPECT_TRUE(load("192.168.1.20:8080", "192.168.1.20"));
+  EXPECT_TRUE(load("127.0.0.1:8080", "127.0.0.1")) << "on the station itself (the tests)";
+}
+
+TEST(Loopback, IsTheStationItselfInEachOfItsSpellings) {
+  for (const char* host : {"127.0.0.1", "127.4.5.6", "localhost", "::1", "::ffff:127.0.0.1"}) EXPECT_TRUE(isLoopback(host)) << host;
+  for (const char* host : {"0.0.0.0", "192.168.1.20", "::ffff:10.0.0.1", "fe80::1", "", "127"}) EXPECT_FALSE(isLoopback(host)) << host;
 }
 
 TEST(ListenAddress, TakesHostAndPortAndRefusesTheRest) {

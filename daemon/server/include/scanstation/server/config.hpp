@@ -20,6 +20,9 @@ struct ListenAddress {
 
 struct DaemonConfig {
   ListenAddress listen;
+  // Whether machines on the network may use the API and the UI (an operator's desk elsewhere).
+  // Off: from any address but the station's own, only download links answer.
+  bool apiFromNetwork = false;
   std::size_t maxRequestBytes = 4 << 20;  // a sketch of 100,000 points with times and pressures
   std::filesystem::path uiFolder;           // served at /
   std::filesystem::path dataFolder;         // the store: scans.db and scans/<id>/
@@ -28,6 +31,10 @@ struct DaemonConfig {
   std::optional<std::filesystem::path> rigDefinition;  // must agree with the rig's own, if given
   std::chrono::milliseconds frameTimeout{500};
   std::string operatorToken;                // Authorization: Bearer <token> for /api/v1/operator/
+  // The station's name or address on the shop's network, which customers' phones reach it at:
+  // download links (a QR code on the screen) are on when it is set.
+  std::string shareHost;
+  std::chrono::seconds shareLinkLifetime{15 * 60};
   std::string logLevel = "info";
 };
 
@@ -39,6 +46,8 @@ struct ConfigOverrides {
 };
 
 Result<ListenAddress> parseListenAddress(std::string_view text);
+// localhost, 127.x.x.x, ::1 (also as ::ffff:127.x.x.x): the station itself.
+bool isLoopback(std::string_view host);
 
 Result<DaemonConfig> parseConfig(std::string_view text, const std::filesystem::path& source);
 Result<DaemonConfig> loadConfig(const std::filesystem::path& file, const ConfigOverrides& overrides);

@@ -6,6 +6,7 @@
 // the test that holds docs/api/openapi.json to it. Errors are JSON,
 // {"error": {"code": "...", "message": "..."}}, with the status that says what went wrong.
 
+#include <chrono>
 #include <cstddef>
 #include <filesystem>
 #include <memory>
@@ -24,6 +25,7 @@ enum class Access {
   Public,    // the kiosk and anyone on the listening interface
   ScanOwner, // the customer's token of that scan (Authorization: Bearer), or the operator's
   Operator,  // the operator's token
+  ShareLink, // a download link's secret, in the path (/share/{token}): what a phone was given
 };
 
 struct EndpointInfo {
@@ -39,6 +41,9 @@ struct HttpOptions {
   std::size_t maxRequestBytes = 4 << 20;  // a sketch of 100,000 points with times and pressures
   std::filesystem::path uiFolder;
   std::string operatorToken;
+  bool apiFromNetwork = false;  // else from the network only download links answer
+  std::string shareHost;        // empty: no download links
+  std::chrono::seconds shareLinkLifetime{15 * 60};
 };
 
 class HttpApi {

@@ -1,0 +1,20 @@
+#pragma once
+// The pages a share link opens on a customer's phone: the downloads, or why there are none. Plain
+// HTML, no script, large links: they are read once, on a small screen, by someone who has just
+// stepped out of the booth.
+
+#include <chrono>
+#include <string>
+
+namespace scanstation::server {
+
+// The page of a live link: each file as a link under `base` (the link's own path), and how long
+// the link still works.
+std::string sharePage(const std::string& base, std::chrono::seconds left);
+// The page of a link that opens nothing (any more): what happened, and what to do.
+std::string shareProblemPage(const std::string& title, const std::string& message);
+
+// Text made safe inside HTML.
+std::string escapeHtml(const std::string& text);
+
+}  // namespace scanstation::server

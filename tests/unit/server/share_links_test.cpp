@@ -1,0 +1,62 @@
+// Download links: each opens its own scan until it expires, and nothing after; an unknown or
+// altered secret opens nothing. The pages a phone is shown: a link per file, the time left, and
+// every piece of text made safe for HTML.
+
+#include <gtest/gtest.h>
+
+#include "scanstation/server/share_links.hpp"
+#include "scanstation/server/share_page.hpp"
+
+namespace scanstation::server {
+namespace {
+
+TEST(ShareLinks, ALinkOpensItsScanUntilItExpires) {
+  std::int64_t now = 1'000'000;
+  ShareLinks links(std::chrono::seconds(900), [&] { return now; });
+  const ShareLink a = links.issue("scan-a");
+  const ShareLink b = links.issue("scan-b");
+  EXPECT_EQ(a.token.size(), 32u);
+  EXPECT_NE(a.token, b.token);
+  EXPECT_EQ(a.expiresAtMs, now + 900'000);
+  ASSERT_TRUE(links.open(a.token));
+  EXPECT_EQ(links.open(a.token)->scanId, "scan-a");
+  EXPECT_EQ(links.open(a.token)->expiresAtMs, a.expiresAtMs);
+  EXPECT_EQ(links.open(b.token)->scanId, "scan-b");
+
+  now = a.expiresAtMs - 1;
+  EXPECT_TRUE(links.open(a.token));
+  now = a.expiresAtMs;
+  EXPECT_FALSE(links.open(a.token)) << "expired";
+  const ShareLink c = links.issue("scan-a");  // asked for again: a new link, the old one stays ended
+  EXPECT_FALSE(links.open(a.token));
+  EXPECT_EQ(links.open(c.token)->scanId, "scan-a");
+}
+
+TEST(ShareLinks, AnUnknownOrAlteredSecretOpensNothing) {
+  ShareLinks links(std::chrono::seconds(60), [] { return std::int64_t(0); });
+  const ShareLink link = links.issue("scan-a");
+  std::string altered = link.token;
+  altered[0] = altered[0] == '0' ? '1' : '0';
+  for (const std::string& token : {altered, link.token.substr(1), link.token + "0", std::string(), std::string("../scan-a")})
+    EXPECT_FALSE(links.open(token)) << "'" << token << "'";
+}
+
+TEST(SharePage, LinksEachFileAndSaysHowLongTheLinkStillWorks) {
+  const std::string page = sharePage("/share/abc", std::chrono::seconds(899));
+  for (const char* file : {"scene.glb", "scene.obj", "scene.mtl", "measurements.json"})
+    EXPECT_NE(page.find(std::string("href=\"/share/abc/") + file + "\""), std::string::npos) << file;
+  EXPECT_NE(page.find("15 more minutes"), std::string::npos);
+  EXPECT_NE(sharePage("/share/abc", std::chrono::seconds(5)).find("1 more minute,"), std::string::npos);
+  EXPECT_NE(page.find("name=\"viewport\""), std::string::npos) << "laid out for a phone";
+}
+
+TEST(SharePage, TextIsMadeSafeForHtml) {
+  EXPECT_EQ(escapeHtml(R"(<a href="x">'&'</a>)"), "&lt;a href=&quot;x&quot;&gt;&#39;&amp;&#39;&lt;/a&gt;");
+  const std::string problem = shareProblemPage("Ended <now>", "scan <script>alert(1)</script> is gone");
+  EXPECT_EQ(problem.find("<script>"), std::string::npos);
+  EXPECT_NE(problem.find("Ended &lt;now&gt;"), std::string::npos);
+  EXPECT_NE(problem.find("&lt;script&gt;alert(1)&lt;/script&gt;"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace scanstation::server
