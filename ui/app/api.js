@@ -72,6 +72,8 @@ export class StationApi {
   // A file of the scan as a Blob, for a download (the API needs the token, so a plain link cannot).
   async download(scanId, file) { return (await this.request('GET', `/api/v1/scans/${scanId}/${file}`)).blob(); }
 
+  shareLink(scanId) { return this.json('POST', `/api/v1/scans/${scanId}/share`, {}); }
+
   operatorScans() { return this.json('GET', '/api/v1/operator/scans'); }
   operatorTestScan() { return this.json('POST', '/api/v1/operator/test-scan', {}); }
   operatorAudit() { return this.json('GET', '/api/v1/operator/audit'); }

@@ -24,7 +24,8 @@ export function element(tag, attributes = {}, ...children) {
 export function formatDuration(seconds) {
   if (seconds % 86400 === 0) return seconds === 86400 ? '24 hours' : `${seconds / 86400} days`;
   if (seconds % 3600 === 0) return seconds === 3600 ? '1 hour' : `${seconds / 3600} hours`;
-  return `${Math.round(seconds / 60)} minutes`;
+  const minutes = Math.max(1, Math.round(seconds / 60));
+  return minutes === 1 ? '1 minute' : `${minutes} minutes`;
 }
 
 export class Station {

@@ -1,5 +1,7 @@
-// Taking the scan home (the scene as glb or OBJ, the measurements as JSON), or deleting it now.
-import {$} from '../station.js';
+// Taking the scan home (the scene as glb or OBJ, the measurements as JSON; on a phone, by a QR
+// code of a download link where the station allows it), or deleting it now.
+import {$, formatDuration} from '../station.js';
+import {qrSvg} from '../qr_code.js';
 
 function save(blob, name) {
   const link = document.createElement('a');
@@ -28,7 +30,28 @@ export function exportScreen(station) {
     station.endSession();
     await station.show('welcome');
   }));
+  // A link that opens only this scan's downloads, for a while, shown large on its own: the
+  // customer's own token never leaves the station's screen.
+  const dialog = $('#share-dialog');
+  $('#share-phone').addEventListener('click', failSafe(async () => {
+    const link = await station.api.shareLink(id());
+    $('#share-code .qr').replaceChildren(qrSvg(link.url, 'QR code of the download link for your phone'));
+    $('.share-minutes').textContent = formatDuration(link.link_seconds);
+    $('.share-url').textContent = link.url;
+    dialog.showModal();
+  }));
+  $('#share-close').addEventListener('click', () => dialog.close());
+  const showSharing = (status) => { $('#phone-share').hidden = !status?.downloads?.share; };
   $('#export-back').addEventListener('click', () => station.show('body'));
   $('#export-finish').addEventListener('click', () => station.walkAway());
-  return {stage: true, idle: true, enter: () => station.viewer.resetView()};
+  return {
+    stage: true,
+    idle: true,
+    enter() {
+      station.viewer.resetView();
+      showSharing(station.status);
+    },
+    leave: () => dialog.close(),  // a code is never left up for the next customer
+    statusChanged: showSharing,
+  };
 }

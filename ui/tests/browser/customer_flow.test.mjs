@@ -1,15 +1,16 @@
 // The whole customer flow in the booth's portrait panel, by touch and pen, against the real
 // daemon on the simulated rig: consent, scan, the body and its measurements, a pattern garment
 // with its hem dragged, a sketched skirt from finger strokes, a control point dragged, the scene
-// downloaded and validated, the data deleted. Prints the figures the issue asks for.
+// downloaded and validated, the QR code of a download link read and followed as a phone would,
+// the data deleted. Prints the figures the issue asks for.
 import {test, before, after} from 'node:test';
 import assert from 'node:assert/strict';
-import {existsSync} from 'node:fs';
+import {existsSync, writeFileSync} from 'node:fs';
 import {execFileSync} from 'node:child_process';
 import {join, resolve} from 'node:path';
 import {Daemon, kOperatorToken} from './support/daemon.mjs';
 import {launch, openStation, tap, drag, pinch} from './support/browser.mjs';
-import {inspectScreenshot} from './support/pixels.mjs';
+import {inspectScreenshot, readQrCode} from './support/pixels.mjs';
 import {skirtStrokes} from './support/finger_sketch.mjs';
 import {onScreen, openOperatorScreen, scanToBody, stage, customer, apiGet, screenshot, assertStageNotBlank} from './support/flow.mjs';
 
@@ -17,7 +18,7 @@ const kValidator = resolve(import.meta.dirname, '../../../tools/gltf-validator/v
 
 let daemon, browser, station;
 before(async () => {
-  daemon = new Daemon();
+  daemon = new Daemon({shareHost: '127.0.0.1'});
   await daemon.start();
   browser = await launch();
   station = await openStation(browser, daemon.url);
@@ -181,9 +182,31 @@ test('the scene downloaded as glb validates; "Delete my data" removes the scan a
   // The body's seven parts and the skirt, each a draw call of its own.
   assert.ok(report.info.drawCallCount >= 8, `the scene holds ${report.info.drawCallCount} primitives, not the body and the skirt`);
 
+  // On the phone: the QR code read off the screen as a camera reads it, and followed.
+  await tap(page, page.getByRole('button', {name: 'Get them on my phone (QR code)'}));
+  const code = page.getByRole('img', {name: 'QR code of the download link for your phone'});
+  await code.waitFor();
+  await screenshot(page, 'portrait-export-qr');
+  const url = await readQrCode(page, await code.screenshot());
+  assert.match(url ?? 'no QR code read', /^http:\/\/127\.0\.0\.1:\d+\/share\/[0-9a-f]{32}$/);
+  assert.equal(url, await page.locator('.share-url').innerText());
+  await tap(page, page.getByRole('button', {name: 'Close'}));
+  const phone = await browser.newContext({viewport: {width: 390, height: 844}, deviceScaleFactor: 2, isMobile: true, hasTouch: true});
+  const phonePage = await phone.newPage();
+  assert.equal((await phonePage.goto(url)).status(), 200);
+  assert.equal(await phonePage.getByRole('link').count(), 4);
+  assert.match(await phonePage.getByRole('link', {name: /Your body and garments in 3D/}).getAttribute('href'), /^\/share\/[0-9a-f]{32}\/scene\.glb$/);
+  await screenshot(phonePage, 'phone-share-page');
+  await phone.close();
+  const shared = join(daemon.folder, 'shared-scene.glb');
+  writeFileSync(shared, Buffer.from(await (await fetch(`${url}/scene.glb`)).arrayBuffer()));
+  const sharedReport = JSON.parse(execFileSync(process.execPath, [kValidator, shared], {encoding: 'utf8'}));
+  assert.equal(sharedReport.issues.numErrors, 0, JSON.stringify(sharedReport.issues.messages.slice(0, 5)));
+
   const {id, token} = await customer(page);
   await tap(page, page.getByRole('button', {name: 'Delete my data'}));
   await onScreen(page, 'welcome');
+  assert.equal((await fetch(url)).status, 404, 'the download link outlived its scan');
   const gone = await apiGet(daemon.url, `/api/v1/scans/${id}`, token);
   assert.ok(gone.status === 404 || gone.status === 401, `the deleted scan answers ${gone.status}`);
   assert.ok(!existsSync(join(daemon.folder, 'data', 'scans', id)), 'the scan\'s folder is still on disk');

@@ -9,7 +9,7 @@ import {onScreen, openOperatorScreen, scanToBody, screenshot} from './support/fl
 
 let daemon, browser, station;
 before(async () => {
-  daemon = new Daemon();
+  daemon = new Daemon({shareHost: '127.0.0.1'});
   await daemon.start();
   browser = await launch();
   station = await openStation(browser, daemon.url, {orientation: 'landscape'});
@@ -77,6 +77,10 @@ test('body, dress, sketch and export', async () => {
   await tap(page, page.getByRole('button', {name: 'Done'}));
   await tap(page, page.getByRole('button', {name: 'Save or delete'}));
   await check(page, 'export');
+  await tap(page, page.getByRole('button', {name: 'Get them on my phone (QR code)'}));
+  await page.getByRole('img', {name: 'QR code of the download link for your phone'}).waitFor();
+  await check(page, 'export-qr');
+  await tap(page, page.getByRole('button', {name: 'Close'}));
 });
 
 test('the operator screen needs the token and shows the rig', async () => {

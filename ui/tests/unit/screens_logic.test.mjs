@@ -41,9 +41,12 @@ test('each edge is measured across its part', () => {
   assert.deepEqual(edgeParts('hem')[0], ['torso', 'chest']);
 });
 
-test('retention periods read as a person says them', () => {
+test('retention periods and link lifetimes read as a person says them', () => {
   assert.equal(formatDuration(86400), '24 hours');
   assert.equal(formatDuration(7 * 86400), '7 days');
   assert.equal(formatDuration(3600), '1 hour');
   assert.equal(formatDuration(1800), '30 minutes');
+  assert.equal(formatDuration(900), '15 minutes');
+  assert.equal(formatDuration(60), '1 minute');
+  assert.equal(formatDuration(20), '1 minute');
 });

@@ -18,12 +18,14 @@ export function requiredEnvironment(name) {
 
 export class Daemon {
   // faults: the simulated rig's query string (README), e.g. 'interlock_ms=300'.
-  constructor({faults = '', retentionSeconds = 86400} = {}) {
+  // shareHost: [downloads] share_host, for download links (QR codes); none by default.
+  constructor({faults = '', retentionSeconds = 86400, shareHost = null} = {}) {
     this.binary = requiredEnvironment('SCANSTATION_DAEMON');
     this.recording = requiredEnvironment('SCANSTATION_RECORDING');
     this.folder = mkdtempSync(join(tmpdir(), 'scanstation-ui-'));
     this.faults = faults;
     this.retentionSeconds = retentionSeconds;
+    this.shareHost = shareHost;
     this.port = 0;  // 0 until started; a restart keeps the port, as a station's would
     this.log = '';
   }
@@ -32,7 +34,8 @@ export class Daemon {
     const rig = `sim:${this.recording}${this.faults ? `?${this.faults}` : ''}`;
     return `[server]\nlisten = "127.0.0.1:${this.port}"\nui = "${kUi}"\n` +
            `[store]\ndata = "${join(this.folder, 'data')}"\nretention_seconds = ${this.retentionSeconds}\n` +
-           `[rig]\nbackend = "${rig}"\n[access]\noperator_token = "${kOperatorToken}"\n[log]\nlevel = "warn"\n`;
+           `[rig]\nbackend = "${rig}"\n[access]\noperator_token = "${kOperatorToken}"\n` +
+           (this.shareHost ? `[downloads]\nshare_host = "${this.shareHost}"\n` : '') + '[log]\nlevel = "warn"\n';
   }
 
   async start() {
