@@ -1,6 +1,7 @@
 #include "scanstation/server/garment_service.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <deque>
 #include <fmt/format.h>
@@ -62,6 +63,18 @@ Status checkDensity(float density) {
 
 }  // namespace
 
+std::optional<std::array<float, 4>> linearColour(std::string_view css) {
+  if (css.size() != 7 || css[0] != '#' || !std::ranges::all_of(css.substr(1), [](char c) { return std::isxdigit(static_cast<unsigned char>(c)); }))
+    return std::nullopt;
+  std::array<float, 4> linear{0, 0, 0, 1};
+  for (std::size_t i = 0; i < 3; ++i) {
+    // The sRGB transfer function, undone: glTF's base colour is linear.
+    const float srgb = float(std::stoi(std::string(css.substr(1 + 2 * i, 2)), nullptr, 16)) / 255.0f;
+    linear[i] = srgb <= 0.04045f ? srgb / 12.92f : std::pow((srgb + 0.055f) / 1.055f, 2.4f);
+  }
+  return linear;
+}
+
 struct GarmentService::Dressing {
   body::StoredBody body;
   std::optional<garment::DressForm> form;  // on body.surface, which therefore never moves
@@ -78,6 +91,7 @@ nlohmann::json garmentToJson(const GarmentRow& g) {
                      {"created_at", rfc3339(g.createdAtMs)},
                      {"updated_at", rfc3339(g.updatedAtMs)}};
   if (g.sketched()) out["sketch"] = nlohmann::json::parse(g.sketch, nullptr, false);
+  out["colour"] = g.colour.empty() ? nlohmann::json(nullptr) : nlohmann::json(g.colour);
   return out;
 }
 
@@ -134,7 +148,7 @@ Result<GarmentService::Cut> GarmentService::patternCut(const Dressing& dressing,
   }
   auto parameters = garment::resolveParameters(**spec, dressing.form->levels(), base);
   if (!parameters) return fail(parameters.error());
-  return Cut{*spec, std::move(*parameters), std::nullopt};
+  return Cut{*spec, std::move(*parameters), std::nullopt, {}};
 }
 
 Result<GarmentService::Cut> GarmentService::sketchCut(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request) {
@@ -165,12 +179,13 @@ Result<GarmentService::Cut> GarmentService::sketchCut(Dressing& dressing, const 
   const float density = request.density.value_or(kept == stored.end() ? kDefaultSketchDensity : kept->second);
   if (Status s = checkDensity(density); !s) return fail(s.error());
   garment::Parameters parameters{{"tension", outline.tension}, {"density", density}};
-  return Cut{nullptr, std::move(parameters), std::move(outline)};
+  return Cut{nullptr, std::move(parameters), std::move(outline), {}};
 }
 
 Result<GarmentService::Cut> GarmentService::cutOf(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request) {
-  if (row.sketched()) return sketchCut(dressing, row, request);
-  return patternCut(dressing, row, parametersFromRow(row), request);
+  auto cut = row.sketched() ? sketchCut(dressing, row, request) : patternCut(dressing, row, parametersFromRow(row), request);
+  if (cut) cut->colour = request.colour.value_or(row.colour);
+  return cut;
 }
 
 Result<const garment::Garment*> GarmentService::underOf(Dressing& dressing, const GarmentRow& row) {
@@ -187,13 +202,18 @@ Status GarmentService::fitAndStore(Dressing& dressing, GarmentRow& row, const Cu
   auto fit = cut.outline ? garment::fitSketch(*dressing.form, *cut.outline, int(cut.parameters.at("density")), *under)
                          : garment::fitGarment(*dressing.form, *cut.spec, cut.parameters, *under);
   if (!fit) return fail(fit.error().context(cut.outline ? "sketch" : row.pattern));
-  auto glb = sceneToGlb({{garmentSceneMesh(fit->garment)}});
-  if (!glb) return fail(glb.error());
-
   GarmentRow next = row;
   next.pattern = fit->garment.name;  // a sketched garment's is its category's ("sketched_skirt")
   next.parameters = parametersToJson(cut.parameters).dump();
   next.sketch = cut.outline ? garment::sketchOutlineToJson(*cut.outline) : "";
+  next.colour = cut.colour;
+  if (const auto chosen = linearColour(cut.colour)) fit->garment.colour = *chosen;
+  return storeRevision(dressing, row, std::move(next), std::move(fit->garment), isNew);
+}
+
+Status GarmentService::storeRevision(Dressing& dressing, GarmentRow& row, GarmentRow next, garment::Garment garment, bool isNew) {
+  auto glb = sceneToGlb({{garmentSceneMesh(garment)}});
+  if (!glb) return fail(glb.error());
   next.updatedAtMs = unixMillisecondsNow();
   if (!isNew) ++next.revision;
   const fs::path folder = store_.garmentFolder(next);
@@ -206,7 +226,7 @@ Status GarmentService::fitAndStore(Dressing& dressing, GarmentRow& row, const Cu
     auto staging = StagingDirectory::create(folder);
     if (!staging) return fail(staging.error());
     const garment::GarmentRecord record{"scan " + row.scanId, row.over.empty() ? std::nullopt : std::optional(row.over)};
-    if (Status s = garment::writeGarmentFiles(fit->garment, record, staging->path()); !s) return s;
+    if (Status s = garment::writeGarmentFiles(garment, record, staging->path()); !s) return s;
     if (Status s = writeFile(staging->path() / "garment.glb", std::as_bytes(std::span(*glb))); !s) return s;
     if (Status s = staging->commit(); !s) return s;
   }
@@ -215,7 +235,7 @@ Status GarmentService::fitAndStore(Dressing& dressing, GarmentRow& row, const Cu
     return s;
   }
   if (!isNew) fs::remove_all(store_.garmentFolder(row), ec);
-  dressing.garments[row.id] = std::move(fit->garment);
+  dressing.garments[row.id] = std::move(garment);
   row = next;
   events_.publish("garment", {{"scan", row.scanId}, {"id", row.id}, {"pattern", row.pattern}, {"revision", row.revision},
                               {"change", isNew ? "created" : "updated"}});
@@ -245,9 +265,10 @@ Result<GarmentRow> GarmentService::create(const std::string& scanId, const Garme
   std::lock_guard lock(mutex_);
   auto d = dressing(scanId);
   if (!d) return fail(d.error());
-  GarmentRow row{randomHex(kGarmentIdBytes), scanId, request.pattern, "{}", request.over, 1, unixMillisecondsNow(), 0, ""};
+  GarmentRow row{randomHex(kGarmentIdBytes), scanId, request.pattern, "{}", request.over, 1, unixMillisecondsNow(), 0, "", request.colour.value_or("")};
   auto cut = request.sketch ? sketchCut(**d, row, request) : patternCut(**d, row, {}, request);
   if (!cut) return fail(cut.error());
+  cut->colour = row.colour;
   if (Status s = fitAndStore(**d, row, *cut, true); !s) return fail(s.error());
   return row;
 }
@@ -264,6 +285,17 @@ Result<std::vector<GarmentRow>> GarmentService::update(const std::string& scanId
     return fail(ErrorCode::InvalidInput, "pattern: garment " + id + " is a " + changed.pattern + "; a new pattern is a new garment");
   if (!request.over.empty() && request.over != changed.over)
     return fail(ErrorCode::InvalidInput, "over: a garment's layer is set when it is made");
+  // A new colour alone: the garment as it is, in it; nothing needs fitting again.
+  if (request.onlyColour() && !request.colour->empty()) {
+    auto current = fitted(**d, changed);
+    if (!current) return fail(current.error());
+    garment::Garment recoloured = **current;
+    recoloured.colour = *linearColour(*request.colour);
+    GarmentRow next = changed;
+    next.colour = *request.colour;
+    if (Status s = storeRevision(**d, changed, std::move(next), std::move(recoloured), false); !s) return fail(s.error());
+    return std::vector<GarmentRow>{changed};
+  }
   auto cut = cutOf(**d, changed, request);
   if (!cut) return fail(cut.error());
   if (Status s = fitAndStore(**d, changed, *cut, false); !s) return fail(s.error());

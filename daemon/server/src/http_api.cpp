@@ -145,7 +145,7 @@ enum class GarmentBody { New, Change };
 
 // {"pattern": NAME, "params": {NAME: NUMBER}, "strokes": {EDGE: [[x, y], ...]}, "over": GID} for a
 // pattern garment; {"strokes": DOCUMENT, "moves": [...], "tension": T, "density": D, "over": GID}
-// for a sketched one. Each field optional here (the handler and the service say which they need);
+// for a sketched one; "colour": "#rrggbb" or null for either. Each field optional here (the handler and the service say which they need);
 // a malformed one is a 400.
 Result<GarmentRequest> garmentRequestFromJson(const std::string& text, GarmentBody kind) {
   auto parsed = parseJson(text);
@@ -180,12 +180,17 @@ Result<GarmentRequest> garmentRequestFromJson(const std::string& text, GarmentBo
       auto moves = movesFromJson(value);
       if (!moves) return fail(moves.error());
       request.moves = std::move(*moves);
+    } else if (key == "colour") {
+      // A colour of its own, or null: its pattern's own again.
+      if (!value.is_null() && !(value.is_string() && linearColour(value.get<std::string>())))
+        return fail(ErrorCode::InvalidInput, "colour: must be \"#rrggbb\" (sRGB, as CSS writes it) or null (the pattern's own)");
+      request.colour = value.is_null() ? "" : value.get<std::string>();
     } else if (key == "tension" || key == "density") {
       if (!value.is_number()) return fail(ErrorCode::InvalidInput, key + ": must be a number");
       (key == "tension" ? request.tension : request.density) = value.get<float>();
     } else {
       return fail(ErrorCode::InvalidInput, "unknown field '" + key +
-                                               "' (a garment takes pattern, params, strokes, over; a sketched one strokes, moves, tension, density, over)");
+                                               "' (a garment takes pattern, params, strokes, over, colour; a sketched one strokes, moves, tension, density, over, colour)");
     }
   }
   return request;

@@ -10,8 +10,9 @@ namespace scanstation::server {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr int kSchemaVersion = 3;  // 2: garments; 3: sketched garments' outlines
+constexpr int kSchemaVersion = 4;  // 2: garments; 3: sketched garments' outlines; 4: garments' colours
 constexpr int kGarmentsSchemaVersion = 2;
+constexpr int kColoursSchemaVersion = 4;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS scans (
@@ -38,7 +39,8 @@ CREATE TABLE IF NOT EXISTS garments (
   revision INTEGER NOT NULL,
   created_at_ms INTEGER NOT NULL,
   updated_at_ms INTEGER NOT NULL,
-  sketch TEXT NOT NULL DEFAULT ''
+  sketch TEXT NOT NULL DEFAULT '',
+  colour TEXT NOT NULL DEFAULT ''
 );
 CREATE INDEX IF NOT EXISTS garments_of_scan ON garments(scan_id);
 CREATE TABLE IF NOT EXISTS audit (
@@ -129,10 +131,10 @@ Result<ScanRecord> scanFromRow(const Statement& row) {
   return scan;
 }
 
-constexpr const char* kGarmentColumns = "id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms, sketch";
+constexpr const char* kGarmentColumns = "id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms, sketch, colour";
 
 GarmentRow garmentFromRow(const Statement& row) {
-  return {row.text(0), row.text(1), row.text(2), row.text(3), row.text(4), row.integer(5), row.integer(6), row.integer(7), row.text(8)};
+  return {row.text(0), row.text(1), row.text(2), row.text(3), row.text(4), row.integer(5), row.integer(6), row.integer(7), row.text(8), row.text(9)};
 }
 
 // Staging folders (".NAME.partial-..."), folders being deleted (".deleting-...") and temp
@@ -187,9 +189,12 @@ Result<std::unique_ptr<Store>> Store::open(const fs::path& dataFolder) {
     return fail(ErrorCode::Unsupported, file.string() + ": schema version " + std::to_string(found) +
                                             " is newer than this daemon's " + std::to_string(kSchemaVersion));
   if (auto ok = store->execute(kSchema); !ok) return fail(ok.error());
-  // A garments table made before sketched garments has no outlines: its garments are all pattern ones.
+  // A garments table made before sketched garments has no outlines: its garments are all pattern
+  // ones; one made before colours could be chosen has garments in their patterns' own.
   if (found == kGarmentsSchemaVersion)
     if (auto ok = store->execute("ALTER TABLE garments ADD COLUMN sketch TEXT NOT NULL DEFAULT ''"); !ok) return fail(ok.error());
+  if (found >= kGarmentsSchemaVersion && found < kColoursSchemaVersion)
+    if (auto ok = store->execute("ALTER TABLE garments ADD COLUMN colour TEXT NOT NULL DEFAULT ''"); !ok) return fail(ok.error());
   if (auto ok = store->execute("PRAGMA user_version=" + std::to_string(kSchemaVersion)); !ok) return fail(ok.error());
   if (auto ok = store->recover(); !ok) return fail(ok.error());
   return store;
@@ -255,16 +260,17 @@ fs::path Store::garmentFolder(const GarmentRow& garment) const {
 
 Status Store::insertGarment(const GarmentRow& g) {
   std::lock_guard lock(mutex_);
-  Statement insert(db_, "INSERT INTO garments (id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms, sketch) "
-                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  Statement insert(db_, "INSERT INTO garments (id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms, sketch, colour) "
+                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   return insert.bind(1, g.id).bind(2, g.scanId).bind(3, g.pattern).bind(4, g.parameters).bind(5, g.over).bind(6, g.revision)
-      .bind(7, g.createdAtMs).bind(8, g.updatedAtMs).bind(9, g.sketch).run();
+      .bind(7, g.createdAtMs).bind(8, g.updatedAtMs).bind(9, g.sketch).bind(10, g.colour).run();
 }
 
 Status Store::updateGarment(const GarmentRow& g) {
   std::lock_guard lock(mutex_);
-  Statement update(db_, "UPDATE garments SET parameters = ?, sketch = ?, revision = ?, updated_at_ms = ? WHERE scan_id = ? AND id = ?");
-  return update.bind(1, g.parameters).bind(2, g.sketch).bind(3, g.revision).bind(4, g.updatedAtMs).bind(5, g.scanId).bind(6, g.id).run();
+  Statement update(db_, "UPDATE garments SET parameters = ?, sketch = ?, colour = ?, revision = ?, updated_at_ms = ? WHERE scan_id = ? AND id = ?");
+  return update.bind(1, g.parameters).bind(2, g.sketch).bind(3, g.colour).bind(4, g.revision).bind(5, g.updatedAtMs).bind(6, g.scanId)
+      .bind(7, g.id).run();
 }
 
 Status Store::deleteGarment(const std::string& scanId, const std::string& id) {

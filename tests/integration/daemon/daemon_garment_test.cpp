@@ -7,6 +7,7 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <thread>
 
 #include "daemon_fixture.hpp"
@@ -99,6 +100,18 @@ TEST_F(DaemonGarments, PatternGarmentsFromTheLibraryToTheSceneAndAway) {
   EXPECT_EQ(parse(patched)["refitted"], json::array({shirtId}));
   EXPECT_EQ(parse(client.Get(garments() + "/" + shirtId, customer()))["revision"], 2);
 
+  // A colour of the customer's own: a new revision in it, nothing refitted, and the scene in it.
+  EXPECT_EQ(parse(patched)["garment"]["colour"], nullptr) << "the pattern's own";
+  auto red = client.Patch(garments() + "/" + trousersId, customer(), R"({"colour": "#cc2200"})", "application/json");
+  ASSERT_TRUE(red);
+  ASSERT_EQ(red->status, 200) << red->body;
+  EXPECT_TRUE(conformsToApi("PATCH", "/api/v1/scans/{id}/garments/{gid}", 200, red->body));
+  EXPECT_EQ(parse(red)["garment"]["colour"], "#cc2200");
+  EXPECT_EQ(parse(red)["garment"]["revision"], 3);
+  EXPECT_EQ(parse(red)["refitted"], json::array());
+  EXPECT_DOUBLE_EQ(parse(red)["garment"]["params"]["ease"].get<double>(), 14.0) << "the fit as it was";
+  EXPECT_EQ(parse(client.Get(garments() + "/" + shirtId, customer()))["revision"], 2);
+
   auto scene = client.Get("/api/v1/scans/" + scan_.id + "/scene.glb", customer());
   ASSERT_TRUE(scene);
   ASSERT_EQ(scene->status, 200);
@@ -106,6 +119,13 @@ TEST_F(DaemonGarments, PatternGarmentsFromTheLibraryToTheSceneAndAway) {
   std::vector<std::string> nodes;
   for (const auto& node : model.nodes) nodes.push_back(node.name);
   EXPECT_EQ(nodes, (std::vector<std::string>{"body", "tight_trousers", "t_shirt"}));
+  // #cc2200 in sRGB is (0.604, 0.016, 0) linear, as glTF keeps base colours.
+  const auto trousersMaterial = std::ranges::find_if(model.materials, [](const tinygltf::Material& m) { return m.name == "tight_trousers"; });
+  ASSERT_NE(trousersMaterial, model.materials.end());
+  const std::vector<double>& colour = trousersMaterial->pbrMetallicRoughness.baseColorFactor;
+  EXPECT_NEAR(colour[0], 0.604, 0.002);
+  EXPECT_NEAR(colour[1], 0.016, 0.002);
+  EXPECT_NEAR(colour[2], 0.0, 0.002);
   auto obj = client.Get("/api/v1/scans/" + scan_.id + "/scene.obj", customer());
   ASSERT_TRUE(obj);
   ASSERT_EQ(obj->status, 200);
@@ -115,6 +135,12 @@ TEST_F(DaemonGarments, PatternGarmentsFromTheLibraryToTheSceneAndAway) {
   auto mtl = client.Get("/api/v1/scans/" + scan_.id + "/scene.mtl", customer());
   ASSERT_TRUE(mtl);
   EXPECT_NE(mtl->body.find("newmtl tight_trousers\n"), std::string::npos) << mtl->body;
+  // Its pattern's own colour again: fitted afresh, as any change but a colour is.
+  auto plain = client.Patch(garments() + "/" + trousersId, customer(), R"({"colour": null})", "application/json");
+  ASSERT_TRUE(plain);
+  ASSERT_EQ(plain->status, 200) << plain->body;
+  EXPECT_EQ(parse(plain)["garment"]["colour"], nullptr);
+  EXPECT_EQ(parse(plain)["refitted"], json::array({shirtId}));
 
   // The trousers cannot go while the shirt is worn over them; the shirt can.
   auto refused = client.Delete(garments() + "/" + trousersId, customer());
@@ -153,7 +179,9 @@ TEST_F(DaemonGarments, RefusesBadGarmentRequestsSayingWhatIsWrong) {
                                          {R"({"pattern": "t_shirt", "params": {"ease": "wide"}})", 400, "params.ease"},
                                          {R"({"pattern": "t_shirt", "strokes": {"hem": [1000]}})", 400, "strokes.hem"},
                                          {R"({"params": {}})", 400, "pattern"},
-                                         {R"({"pattern": "t_shirt", "colour": "red"})", 400, "colour"},
+                                         {R"({"pattern": "t_shirt", "colour": "red"})", 400, "colour: must be \"#rrggbb\""},
+                                         {R"({"pattern": "t_shirt", "colour": "#12345g"})", 400, "colour"},
+                                         {R"({"pattern": "t_shirt", "colour": 7})", 400, "colour"},
                                          {"{not json", 400, "not valid JSON at byte 3"}}) {
     auto r = post(c.body);
     ASSERT_TRUE(r) << c.body;

@@ -26,8 +26,12 @@ TEST(OpenApi, DocumentsEveryEndpointOfTheTableAndNoOther) {
     // which answer 404 where it opens nothing; the others name the token they take.
     const bool bearer = endpoint.access != server::Access::Public && endpoint.access != server::Access::ShareLink;
     EXPECT_EQ(operation["security"].empty(), !bearer) << endpoint.path;
-    if (bearer) EXPECT_TRUE(operation["responses"].contains("401")) << endpoint.method << " " << endpoint.path;
-    if (endpoint.access == server::Access::ShareLink) EXPECT_TRUE(operation["responses"].contains("404")) << endpoint.path;
+    if (bearer) {
+      EXPECT_TRUE(operation["responses"].contains("401")) << endpoint.method << " " << endpoint.path;
+    }
+    if (endpoint.access == server::Access::ShareLink) {
+      EXPECT_TRUE(operation["responses"].contains("404")) << endpoint.path;
+    }
   }
   EXPECT_EQ(documented, server::apiEndpoints().size()) << "the document has an endpoint the daemon does not";
 }

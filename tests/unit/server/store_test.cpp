@@ -1,5 +1,6 @@
-// The store's garment rows: a sketched garment's outline kept with its row, and a database made
-// before sketched garments (schema 2) opened and moved on, its garments kept as pattern garments.
+// The store's garment rows: a sketched garment's outline and a chosen colour kept with its row, and
+// databases made before sketched garments (schema 2) and before colours (schema 3) opened and moved
+// on, their garments kept as they were: pattern garments, in their patterns' own colours.
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
@@ -12,8 +13,8 @@ namespace {
 
 constexpr const char* kScan = "0123456789abcdef0123456789abcdef";
 
-// scans.db as a daemon of schema 2 left it: a ready scan wearing one t-shirt.
-void writeSchema2Database(const std::filesystem::path& dataFolder) {
+// scans.db as a daemon of schema 2 or 3 left it: a ready scan wearing one t-shirt.
+void writeOldDatabase(const std::filesystem::path& dataFolder, int schema) {
   std::filesystem::create_directories(dataFolder / "scans" / kScan);
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open((dataFolder / "scans.db").c_str(), &db), SQLITE_OK);
@@ -23,10 +24,12 @@ void writeSchema2Database(const std::filesystem::path& dataFolder) {
                         updated_at_ms INTEGER NOT NULL);
     CREATE TABLE garments (id TEXT PRIMARY KEY, scan_id TEXT NOT NULL REFERENCES scans(id) ON DELETE CASCADE, pattern TEXT NOT NULL,
                            parameters TEXT NOT NULL, over TEXT NOT NULL DEFAULT '', revision INTEGER NOT NULL,
-                           created_at_ms INTEGER NOT NULL, updated_at_ms INTEGER NOT NULL);
-    PRAGMA user_version=2;
-    INSERT INTO scans VALUES (')sql") + kScan + R"sql(', 'customer', 'ready', 'body', 1, '', 1, 2);
-    INSERT INTO garments VALUES ('00000000000000aa', ')sql" + kScan + R"sql(', 't_shirt', '{"ease": 20}', '', 1, 3, 3);
+                           created_at_ms INTEGER NOT NULL, updated_at_ms INTEGER NOT NULL)sql") +
+                          (schema >= 3 ? ", sketch TEXT NOT NULL DEFAULT ''" : "") + R"sql();
+    PRAGMA user_version=)sql" + std::to_string(schema) + R"sql(;
+    INSERT INTO scans VALUES (')sql" + kScan + R"sql(', 'customer', 'ready', 'body', 1, '', 1, 2);
+    INSERT INTO garments (id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms)
+      VALUES ('00000000000000aa', ')sql" + kScan + R"sql(', 't_shirt', '{"ease": 20}', '', 1, 3, 3);
   )sql";
   char* message = nullptr;
   EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &message), SQLITE_OK) << (message ? message : "");
@@ -34,10 +37,12 @@ void writeSchema2Database(const std::filesystem::path& dataFolder) {
   sqlite3_close(db);
 }
 
-TEST(Store, OpensADatabaseOfSchema2AndKeepsSketchedGarmentsOutlines) {
+class OldStore : public testing::TestWithParam<int> {};
+
+TEST_P(OldStore, OpensAndKeepsItsGarmentsThenSketchedGarmentsOutlinesAndColours) {
   test::TempFolder temp;
   const std::filesystem::path data = temp.path() / "data";
-  writeSchema2Database(data);
+  writeOldDatabase(data, GetParam());
   auto store = Store::open(data);
   ASSERT_TRUE(store) << store.error().message;
 
@@ -45,20 +50,32 @@ TEST(Store, OpensADatabaseOfSchema2AndKeepsSketchedGarmentsOutlines) {
   ASSERT_TRUE(old) << old.error().message;
   ASSERT_TRUE(*old);
   EXPECT_EQ((*old)->pattern, "t_shirt");
-  EXPECT_FALSE((*old)->sketched()) << "a garment of schema 2 is a pattern garment";
+  EXPECT_FALSE((*old)->sketched()) << "an old garment is a pattern garment";
+  EXPECT_EQ((*old)->colour, "") << "in its pattern's own colour";
 
-  GarmentRow skirt{"00000000000000bb", kScan, "sketched_skirt", R"({"density": 2, "tension": 0.8})", "", 1, 4, 4, R"({"category": "skirt"})"};
+  GarmentRow skirt{"00000000000000bb", kScan, "sketched_skirt", R"({"density": 2, "tension": 0.8})", "", 1, 4, 4,
+                   R"({"category": "skirt"})", "#aa0000"};
   ASSERT_TRUE((*store)->insertGarment(skirt));
   skirt.sketch = R"({"category": "skirt", "tension": 0.5})";
+  skirt.colour = "#00aa00";
   skirt.revision = 2;
   ASSERT_TRUE((*store)->updateGarment(skirt));
   auto rows = (*store)->listGarments(kScan);
   ASSERT_TRUE(rows) << rows.error().message;
   ASSERT_EQ(rows->size(), 2u);
   EXPECT_EQ(rows->back().sketch, skirt.sketch);
+  EXPECT_EQ(rows->back().colour, "#00aa00");
   EXPECT_EQ(rows->back().revision, 2);
   EXPECT_TRUE(rows->back().sketched());
+
+  // Opened again, as the daemon's next start does: nothing to move on.
+  store->reset();
+  auto again = Store::open(data);
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ((*(*again)->findGarment(kScan, "00000000000000bb"))->colour, "#00aa00");
 }
+
+INSTANTIATE_TEST_SUITE_P(Schemas, OldStore, testing::Values(2, 3), [](const testing::TestParamInfo<int>& schema) { return "schema" + std::to_string(schema.param); });
 
 }  // namespace
 }  // namespace scanstation::server

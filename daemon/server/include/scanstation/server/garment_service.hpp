@@ -11,11 +11,13 @@
 //
 // Threads: called from the HTTP threads; one fit at a time (the fits use every core).
 
+#include <array>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "scanstation/body/section.hpp"
@@ -34,7 +36,7 @@ using ControlMove = garment::ControlPointMove;
 // What a client asks of a garment. A pattern garment: the pattern (when making it), parameter
 // values, and length strokes (edge name -> front-view polyline, body millimetres), which set their
 // edges' heights. A sketched garment: its strokes (when making it), control points moved, and its
-// tension (0 to 1) and density (0 to 3 levels of subdivision).
+// tension (0 to 1) and density (0 to 3 levels of subdivision). Either: its colour.
 struct GarmentRequest {
   std::string pattern;
   garment::Parameters parameters;
@@ -44,7 +46,18 @@ struct GarmentRequest {
   std::optional<float> tension;
   std::optional<float> density;
   std::string over;  // the garment it is worn over; empty: on the body
+  // "#rrggbb" (sRGB, as CSS writes it), or empty for its pattern's own; none: as it was.
+  std::optional<std::string> colour;
+
+  // A change of colour and nothing else: the garment needs no refitting.
+  bool onlyColour() const {
+    return colour && pattern.empty() && parameters.empty() && strokes.empty() && !sketch && moves.empty() && !tension && !density &&
+           over.empty();
+  }
 };
+
+// "#rrggbb" as linear RGBA (opaque), what a garment's colour is; nothing for any other text.
+std::optional<std::array<float, 4>> linearColour(std::string_view css);
 
 class GarmentService {
  public:
@@ -89,6 +102,7 @@ class GarmentService {
     const garment::GarmentSpec* spec = nullptr;  // a library pattern's
     garment::Parameters parameters;
     std::optional<garment::SketchOutline> outline;
+    std::string colour;  // as GarmentRow::colour
   };
   Result<Cut> patternCut(const Dressing& dressing, const GarmentRow& row, garment::Parameters base, const GarmentRequest& request) const;
   Result<Cut> sketchCut(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request);
@@ -96,6 +110,8 @@ class GarmentService {
   Result<Cut> cutOf(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request);
   Result<const garment::Garment*> underOf(Dressing& dressing, const GarmentRow& row);  // the garment it is worn over, or null
   Status fitAndStore(Dressing& dressing, GarmentRow& row, const Cut& cut, bool isNew);
+  // The garment as `next` (its row's new revision) describes it, written whole, then its row.
+  Status storeRevision(Dressing& dressing, GarmentRow& row, GarmentRow next, garment::Garment garment, bool isNew);
 
   Store& store_;
   EventBus& events_;

@@ -49,6 +49,7 @@ struct GarmentRow {
   // with their control points, notes); empty for a pattern garment. Its garment.json holds the
   // outline it is fitted from.
   std::string sketch;
+  std::string colour;  // "#rrggbb" (sRGB), as the customer chose it; empty: its pattern's own
 
   bool sketched() const { return !sketch.empty(); }
 };
