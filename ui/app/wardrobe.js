@@ -9,7 +9,6 @@ export class Wardrobe {
     this.onChange = onChange;
     this.scanId = null;
     this.worn = [];  // garment records, innermost first
-    this.colours = new Map();
   }
 
   async load(scanId) {
@@ -26,7 +25,6 @@ export class Wardrobe {
   async show(record) {
     const glb = await this.api.garmentGlb(this.scanId, record.id);
     await this.viewer.setGarment(record.id, glb);
-    if (this.colours.has(record.id)) this.viewer.setGarmentColour(record.id, this.colours.get(record.id));
     const at = this.worn.findIndex((g) => g.id === record.id);
     if (at >= 0) this.worn[at] = record;
     else this.worn.push(record);
@@ -59,15 +57,15 @@ export class Wardrobe {
     this.onChange();
   }
 
-  setColour(id, colour) {
-    this.colours.set(id, colour);
+  // At once on screen; then kept by the daemon, so that the exported scene has it too.
+  async setColour(id, colour) {
     this.viewer.setGarmentColour(id, colour);
+    return this.change(id, {colour});
   }
 
   clear() {
     this.scanId = null;
     this.worn = [];
-    this.colours.clear();
     this.viewer.clearGarments();
   }
 }

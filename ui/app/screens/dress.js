@@ -86,7 +86,8 @@ export function dressScreen(station) {
       ...(pattern?.parameters ?? []).filter((p) => p.kind === 'ease').map((spec) => ease(record, spec)),
       element('div', {class: 'colours', role: 'group', 'aria-label': `Colour of the ${name}`},
         ...kColours.map((colour) => element('button', {style: `background:${colour}`, 'aria-label': `Colour ${colour}`,
-                                                       onclick: () => wardrobe.setColour(record.id, colour)}))));
+                                                       'aria-pressed': String(record.colour === colour),
+                                                       onclick: () => busy('', () => wardrobe.setColour(record.id, colour))}))));
   }
 
   function render() {

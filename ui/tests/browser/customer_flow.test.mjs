@@ -85,6 +85,12 @@ test('a pattern garment put on, its hem dragged on the body', async () => {
   const changed = (await apiGet(daemon.url, `/api/v1/scans/${id}/garments/${shirt.id}`, token)).body;
   assert.equal(changed.revision, 2);
   assert.ok(Math.abs(changed.params.hem - (hem - 80)) < 6, `hem at ${changed.params.hem}, dragged to ${hem - 80}`);
+  // A colour tapped is the garment's, in the daemon too (its exported scene has it).
+  await tap(page, page.getByRole('button', {name: 'Colour #d45087'}));
+  await page.waitForFunction(() => window.scanstation.wardrobe.worn[0]?.colour === '#d45087');
+  const coloured = (await apiGet(daemon.url, `/api/v1/scans/${id}/garments/${shirt.id}`, token)).body;
+  assert.equal(coloured.colour, '#d45087');
+  assert.equal(coloured.params.hem, changed.params.hem, 'a colour refits nothing');
   await screenshot(page, 'portrait-dress');
   await tap(page, page.getByRole('button', {name: 'Take off the t shirt'}));
   await page.waitForFunction(() => window.scanstation.wardrobe.worn.length === 0);
