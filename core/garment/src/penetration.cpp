@@ -234,8 +234,9 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
   pushVerticesOut(std::move(all));
 
   // The layer's vertices outside the garment (poking through it) push its nearest triangle out.
-  // Pushes move the garment away from the layer, so only the layer's vertices within reach of it
-  // at first can poke through it later: the later passes look at those alone.
+  // A pass moves no point of the garment by more than maxPokeMm + sigma, so a layer vertex farther
+  // from it than maxPokeMm plus that much for each pass still to come can poke through it in none
+  // of them: each pass keeps for the next only the vertices within that reach.
   const AxisAlignedBox span = garment.bounds();
   std::vector<std::uint32_t> withinReach;
   for (std::uint32_t i = 0; i < under.mesh->vertices.size(); ++i) {
@@ -251,12 +252,13 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
     std::vector<std::uint8_t> reached(withinReach.size(), 0);
     std::vector<std::pair<std::uint32_t, Eigen::Vector3f>> pushes;
     (void)parallelFor((withinReach.size() + searchRun - 1) / searchRun, threads, [&](std::size_t run) -> Status {
-      NearestAlongARun nearest(*query, maxPokeMm);
+      NearestAlongARun nearest(*query, maxPokeMm + float(throughPasses - 1 - pass) * (maxPokeMm + sigma));
       for (std::size_t i = run * searchRun; i < std::min(withinReach.size(), (run + 1) * searchRun); ++i) {
         const Eigen::Vector3f& p = under.mesh->vertices[withinReach[i]];
         const ClosestPoint c = nearest(p);
         if (c.triangle == ClosestPoint::kNoTriangle) continue;
         reached[i] = 1;
+        if (c.distance > maxPokeMm) continue;
         const Eigen::Vector3f n = faceNormal(garment, c.triangle);
         // Well inside the nearest triangle is inside the garment; only the rest need the volume's vote.
         if ((p - c.point).dot(n) <= -sigma || volume.contains(p)) continue;

@@ -379,9 +379,13 @@ TEST_F(BodyMeshTest, ABoundedQueryFindsTheSamePointWithinTheBoundAndNothingBeyon
       const auto bounded = query_->closest(p, within);
       if (unbounded.distance < within) {
         ++found;
-        EXPECT_EQ(bounded.triangle, unbounded.triangle) << "at " << p.transpose() << " within " << within;
-        EXPECT_EQ(bounded.distance, unbounded.distance);
-        expectNear(bounded.point, unbounded.point, 0);
+        // The same point at the same distance; of triangles equally near (an edge, a corner) either
+        // may be named, and the one named has that point.
+        ASSERT_LT(bounded.triangle, mesh.triangles.size()) << "at " << p.transpose() << " within " << within;
+        EXPECT_NEAR(bounded.distance, unbounded.distance, 1e-5f * std::max(1.0f, unbounded.distance));
+        expectNear(bounded.point, unbounded.point, 1e-4f);
+        const auto& t = mesh.triangles[bounded.triangle];
+        expectNear(closestPointOnTriangle(p, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]), bounded.point, 1e-5f);
       } else {
         ++beyond;
         EXPECT_EQ(bounded.triangle, ClosestPoint::kNoTriangle) << "at " << p.transpose() << " within " << within;
