@@ -66,7 +66,8 @@ std::string daemonConfig(const DaemonSettings& s) {
          "\nui = \"" SCANSTATION_SOURCE_DIR "/ui\"\n"
          "[store]\ndata = \"" + s.dataFolder.string() + "\"\nretention_seconds = " + std::to_string(s.retentionSeconds) +
          "\n[rig]\nbackend = \"" + s.rigBackend + "\"\n[access]\noperator_token = \"" + kOperatorToken +
-         "\"\n" + (s.shareHost.empty() ? "" : "[downloads]\nshare_host = \"" + s.shareHost + "\"\n") + "[log]\nlevel = \"info\"\n";
+         "\"\n" + (s.shareHost.empty() ? "" : "[downloads]\nshare_host = \"" + s.shareHost + "\"\n" +
+                                      (s.shareLinkSeconds ? "link_seconds = " + std::to_string(s.shareLinkSeconds) + "\n" : "")) + "[log]\nlevel = \"info\"\n";
 }
 
 DaemonProcess::DaemonProcess(const DaemonSettings& settings) {

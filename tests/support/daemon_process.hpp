@@ -30,6 +30,7 @@ struct DaemonSettings {
   std::string listenHost = "127.0.0.1";
   bool apiFromNetwork = false;
   std::string shareHost;  // [downloads] share_host; empty: download links off
+  int shareLinkSeconds = 0;  // [downloads] link_seconds; 0: the daemon's default
   std::vector<std::string> extraArguments;
   std::vector<std::pair<std::string, std::string>> environment;  // set for the daemon alone
 };

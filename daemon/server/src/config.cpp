@@ -1,5 +1,6 @@
 #include "scanstation/server/config.hpp"
 
+#include <arpa/inet.h>
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -79,8 +80,10 @@ class SectionReader {
   Result<std::string> host(const toml::node& node, const std::string& key) const {
     auto v = text(node, key);
     if (!v) return fail(v.error());
-    const bool plain = std::ranges::all_of(*v, [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == ':'; });
-    if (!plain || v->size() > 253)
+    // A name or an IPv4 address; a colon only in an IPv6 address (a port is not the host's).
+    in6_addr ipv6{};
+    const bool name = std::ranges::all_of(*v, [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-'; });
+    if (!(name || ::inet_pton(AF_INET6, v->c_str(), &ipv6) == 1) || v->size() > 253)
       return fail(wrong(node, key, "'" + *v + "': expected a host name or an IP address (no http://, port or path)"));
     return v;
   }
@@ -139,7 +142,14 @@ Status checkComplete(const DaemonConfig& config, const std::string& source) {
   if (!config.shareHost.empty() && !isLoopback(config.shareHost) && isLoopback(config.listen.host))
     return fail(ErrorCode::InvalidInput, source + ": downloads.share_host: phones are to reach the station at " + config.shareHost +
                                              ", but it listens on " + config.listen.host +
-                                             ", which only the station itself reaches (server.listen: 0.0.0.0 or that address)");
+                                             ", which only the station itself reaches (server.listen: 0.0.0.0)");
+  // The kiosk reaches the daemon on loopback, the only address the API answers on unless it is
+  // opened to the network: a daemon listening on one other address alone would refuse it.
+  if (!config.apiFromNetwork && !isLoopback(config.listen.host) && config.listen.host != "0.0.0.0" && config.listen.host != "::" &&
+      config.listen.host != "[::]")
+    return fail(ErrorCode::InvalidInput, source + ": server.listen: on " + config.listen.host +
+                                             " alone, the station's own screen (on loopback) cannot reach the API; listen on 0.0.0.0, "
+                                             "or set server.api_from_network");
   return {};
 }
 
@@ -161,6 +171,7 @@ Result<ListenAddress> parseListenAddress(std::string_view text) {
 }
 
 bool isLoopback(std::string_view host) {
+  if (host.starts_with('[') && host.ends_with(']')) host = host.substr(1, host.size() - 2);  // [::1], as a listen address writes it
   if (host.starts_with("::ffff:")) host.remove_prefix(7);
   return host == "localhost" || host.starts_with("127.") || host == "::1";
 }

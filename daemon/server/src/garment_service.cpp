@@ -75,6 +75,15 @@ std::optional<std::array<float, 4>> linearColour(std::string_view css) {
   return linear;
 }
 
+namespace {
+
+Status checkColour(const std::optional<std::string>& colour) {
+  if (!colour || colour->empty() || linearColour(*colour)) return {};
+  return fail(ErrorCode::InvalidInput, "colour: '" + *colour + "' is not #rrggbb (sRGB, as CSS writes it)");
+}
+
+}  // namespace
+
 struct GarmentService::Dressing {
   body::StoredBody body;
   std::optional<garment::DressForm> form;  // on body.surface, which therefore never moves
@@ -265,6 +274,7 @@ Result<GarmentRow> GarmentService::create(const std::string& scanId, const Garme
   std::lock_guard lock(mutex_);
   auto d = dressing(scanId);
   if (!d) return fail(d.error());
+  if (Status s = checkColour(request.colour); !s) return fail(s.error());
   GarmentRow row{randomHex(kGarmentIdBytes), scanId, request.pattern, "{}", request.over, 1, unixMillisecondsNow(), 0, "", request.colour.value_or("")};
   auto cut = request.sketch ? sketchCut(**d, row, request) : patternCut(**d, row, {}, request);
   if (!cut) return fail(cut.error());
@@ -281,6 +291,7 @@ Result<std::vector<GarmentRow>> GarmentService::update(const std::string& scanId
   if (!row) return fail(row.error());
   if (!*row) return fail(ErrorCode::NotFound, "scan " + scanId + " has no garment " + id);
   GarmentRow changed = **row;
+  if (Status s = checkColour(request.colour); !s) return fail(s.error());
   if (!request.pattern.empty() && request.pattern != changed.pattern)
     return fail(ErrorCode::InvalidInput, "pattern: garment " + id + " is a " + changed.pattern + "; a new pattern is a new garment");
   if (!request.over.empty() && request.over != changed.over)

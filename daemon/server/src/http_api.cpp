@@ -62,6 +62,14 @@ void sendError(Response& res, const HttpError& error) {
   if (error.status == 401) res.set_header("WWW-Authenticate", "Bearer");
 }
 
+// A path as the log may keep it: a download link's secret is as good as the files it opens, and
+// only digests of it are kept.
+std::string loggablePath(const std::string& path) {
+  if (!path.starts_with("/share/")) return path;
+  const std::size_t end = path.find('/', 7);
+  return "/share/<link>" + (end == std::string::npos ? std::string() : path.substr(end));
+}
+
 HttpError httpError(const Error& error) {
   switch (error.code) {
     case ErrorCode::NotFound: return {404, "not_found", error.message};
@@ -343,8 +351,8 @@ struct HttpApi::Impl {
     auto scan = link ? store.findScan(link->scanId) : Result<std::optional<ScanRecord>>(std::nullopt);
     if (!scan) return httpError(scan.error());
     if (!*scan)
-      return HttpError{404, "not_found", "This download link has ended. A link works for " + std::to_string(shares.lifetime().count() / 60) +
-                                             " minutes, and ends when its scan is deleted or the station restarts."};
+      return HttpError{404, "not_found", "This download link has ended. A link works for " + durationText(shares.lifetime()) +
+                                             ", and ends when its scan is deleted or the station restarts."};
     caller.scanId = (*scan)->id;
     caller.actor = "share-link";
     caller.linkEndsAtMs = link->expiresAtMs;
@@ -675,11 +683,11 @@ Result<std::unique_ptr<HttpApi>> HttpApi::bind(const HttpOptions& options, ScanS
       what = e.what();
     } catch (...) {
     }
-    logger("http")->error("{} {}: {}", req.method, req.path, what);
+    logger("http")->error("{} {}: {}", req.method, loggablePath(req.path), what);
     sendError(res, {500, "internal", "the request failed inside the daemon: " + what});
   });
   server.set_logger([](const Request& req, const Response& res) {
-    logger("http")->debug("{} {} -> {} ({})", req.method, req.path, res.status, res.get_header_value("Server-Timing"));
+    logger("http")->debug("{} {} -> {} ({})", req.method, loggablePath(req.path), res.status, res.get_header_value("Server-Timing"));
   });
   impl->addRoutes();
   std::error_code ec;

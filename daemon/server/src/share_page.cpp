@@ -40,11 +40,17 @@ std::string escapeHtml(const std::string& text) {
   return out;
 }
 
+std::string durationText(std::chrono::seconds duration) {
+  const long long seconds = std::max<long long>(0, duration.count());
+  if (seconds < 60) return std::to_string(seconds) + (seconds == 1 ? " second" : " seconds");
+  const long long minutes = (seconds + 30) / 60;
+  return std::to_string(minutes) + (minutes == 1 ? " minute" : " minutes");
+}
+
 std::string sharePage(const std::string& base, std::chrono::seconds left) {
-  const auto minutes = std::max<long long>(1, (left.count() + 59) / 60);
   return page("Your body scan",
-              "<p>Save these files on your phone. This link works for " + std::to_string(minutes) +
-                  (minutes == 1 ? " more minute" : " more minutes") + ", on this shop's network only.</p>\n" +
+              "<p>Save these files on your phone. This link works for " + durationText(left) +
+                  " more, on this shop's network only.</p>\n" +
                   fileLink(base, "scene.glb", "Your body and garments in 3D", "glTF, for 3D viewers and AR") +
                   fileLink(base, "scene.obj", "The same in OBJ", "for 3D software; its colours are in scene.mtl") +
                   fileLink(base, "scene.mtl", "The OBJ's colours", "save it beside scene.obj") +

@@ -181,13 +181,19 @@ Result<std::unique_ptr<Store>> Store::open(const fs::path& dataFolder) {
   // power cut, which a customer's deletion must.
   for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL", "PRAGMA foreign_keys=ON"})
     if (auto ok = store->execute(pragma); !ok) return fail(ok.error());
-  Statement version(db, "PRAGMA user_version");
-  auto row = version.step();
-  if (!row) return fail(row.error());
-  const std::int64_t found = version.integer(0);
+  std::int64_t found = 0;
+  {
+    Statement version(db, "PRAGMA user_version");
+    auto row = version.step();
+    if (!row) return fail(row.error());
+    found = version.integer(0);
+  }
   if (found > kSchemaVersion)
     return fail(ErrorCode::Unsupported, file.string() + ": schema version " + std::to_string(found) +
                                             " is newer than this daemon's " + std::to_string(kSchemaVersion));
+  // The schema and any move from an older one in one transaction: a crash half-way leaves the
+  // database as it was, never with a column added and its version not moved on.
+  if (auto ok = store->execute("BEGIN IMMEDIATE"); !ok) return fail(ok.error());
   if (auto ok = store->execute(kSchema); !ok) return fail(ok.error());
   // A garments table made before sketched garments has no outlines: its garments are all pattern
   // ones; one made before colours could be chosen has garments in their patterns' own.
@@ -196,6 +202,7 @@ Result<std::unique_ptr<Store>> Store::open(const fs::path& dataFolder) {
   if (found >= kGarmentsSchemaVersion && found < kColoursSchemaVersion)
     if (auto ok = store->execute("ALTER TABLE garments ADD COLUMN colour TEXT NOT NULL DEFAULT ''"); !ok) return fail(ok.error());
   if (auto ok = store->execute("PRAGMA user_version=" + std::to_string(kSchemaVersion)); !ok) return fail(ok.error());
+  if (auto ok = store->execute("COMMIT"); !ok) return fail(ok.error());
   if (auto ok = store->recover(); !ok) return fail(ok.error());
   return store;
 }

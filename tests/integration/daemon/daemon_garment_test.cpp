@@ -102,6 +102,7 @@ TEST_F(DaemonGarments, PatternGarmentsFromTheLibraryToTheSceneAndAway) {
 
   // A colour of the customer's own: a new revision in it, nothing refitted, and the scene in it.
   EXPECT_EQ(parse(patched)["garment"]["colour"], nullptr) << "the pattern's own";
+  const std::string trousersGlb = client.Get(garments() + "/" + trousersId + ".glb", customer())->body;
   auto red = client.Patch(garments() + "/" + trousersId, customer(), R"({"colour": "#cc2200"})", "application/json");
   ASSERT_TRUE(red);
   ASSERT_EQ(red->status, 200) << red->body;
@@ -111,6 +112,9 @@ TEST_F(DaemonGarments, PatternGarmentsFromTheLibraryToTheSceneAndAway) {
   EXPECT_EQ(parse(red)["refitted"], json::array());
   EXPECT_DOUBLE_EQ(parse(red)["garment"]["params"]["ease"].get<double>(), 14.0) << "the fit as it was";
   EXPECT_EQ(parse(client.Get(garments() + "/" + shirtId, customer()))["revision"], 2);
+  EXPECT_TRUE(readGlb(client.Get(garments() + "/" + trousersId + ".glb", customer())->body).buffers.at(0).data ==
+              readGlb(trousersGlb).buffers.at(0).data)
+      << "the mesh is the one fitted before, vertex for vertex";
 
   auto scene = client.Get("/api/v1/scans/" + scan_.id + "/scene.glb", customer());
   ASSERT_TRUE(scene);

@@ -8,6 +8,7 @@
 #include <netinet/in.h>
 
 #include <optional>
+#include <thread>
 
 #include "daemon_fixture.hpp"
 
@@ -77,7 +78,7 @@ TEST_F(DaemonShares, ALinkOpensTheScansDownloadsAndNothingElse) {
   ASSERT_TRUE(page);
   EXPECT_EQ(page->status, 200);
   EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
-  EXPECT_NE(page->body.find("15 more minutes"), std::string::npos) << page->body;
+  EXPECT_NE(page->body.find("works for 15 minutes more"), std::string::npos) << page->body;
   // Each file as the customer's token gets it, as a download.
   for (const auto& [file, own] : std::vector<std::pair<std::string, std::string>>{
            {"scene.glb", "scene.glb"}, {"scene.obj", "scene.obj"}, {"scene.mtl", "scene.mtl"}, {"measurements.json", "measurements"}}) {
@@ -97,7 +98,6 @@ TEST_F(DaemonShares, ALinkOpensTheScansDownloadsAndNothingElse) {
   EXPECT_EQ(c.Get("/api/v1/scans/" + scan_.id, authorization(secret))->status, 401);
   EXPECT_EQ(c.Delete("/api/v1/scans/" + scan_.id, authorization(secret))->status, 401);
   EXPECT_EQ(c.Get(link + "/body/scan.ply")->status, 404);
-  EXPECT_EQ(c.Get(link + "/../../api/v1/scans/" + scan_.id)->status, 404);
 
   // The audit says who asked for it.
   const json audit = parse(c.Get("/api/v1/operator/audit", authorization(kOperatorToken)));
@@ -125,6 +125,28 @@ TEST_F(DaemonShares, ALinkThatOpensNothingSaysSoOnAPage) {
     EXPECT_EQ(ended->status, 404) << path;
     EXPECT_NE(ended->body.find("ends when its scan is deleted"), std::string::npos) << ended->body;
   }
+}
+
+class DaemonSharesBriefly : public DaemonShares {
+ protected:
+  DaemonSettings daemonSettings() const override {
+    DaemonSettings s = DaemonShares::daemonSettings();
+    s.shareLinkSeconds = 1;
+    return s;
+  }
+};
+
+TEST_F(DaemonSharesBriefly, ALinkEndsWhenItsTimeIsUp) {
+  auto share = daemon_->client().Post("/api/v1/scans/" + scan_.id + "/share", customer(), "", "application/json");
+  ASSERT_TRUE(share && share->status == 201);
+  EXPECT_EQ(parse(share)["link_seconds"], 1);
+  const std::string link = pathOf(parse(share)["url"]);
+  EXPECT_EQ(daemon_->client().Get(link)->status, 200);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  auto ended = daemon_->client().Get(link + "/scene.glb");
+  ASSERT_TRUE(ended);
+  EXPECT_EQ(ended->status, 404);
+  EXPECT_NE(ended->body.find("A link works for 1 second"), std::string::npos) << ended->body;
 }
 
 TEST_F(DaemonTest, FromTheNetworkOnlyDownloadLinksAnswer) {
@@ -156,6 +178,14 @@ TEST_F(DaemonTest, FromTheNetworkOnlyDownloadLinksAnswer) {
     EXPECT_EQ(parse(refused)["error"]["code"], "forbidden") << path;
   }
   EXPECT_EQ(phone.Post("/api/v1/scans", R"({"consent": true})", "application/json")->status, 403);
+  // Nor does the API behind a path that starts as a link's.
+  for (const std::string& trick : std::vector<std::string>{pathOf(url) + "/../../../api/v1/scans/" + scan.id, "/share/%2e%2e/api/v1/status",
+                                                    "/share/x/..%2F..%2Fapi/v1/status", "/share/" + scan.token}) {
+    auto refused = phone.Get(trick, authorization(scan.token));
+    ASSERT_TRUE(refused);
+    EXPECT_EQ(refused->status, 404) << trick;
+    EXPECT_EQ(refused->body.find("\"state\""), std::string::npos) << trick << ": " << refused->body;
+  }
   // The station itself still has everything.
   EXPECT_EQ(daemon->client().Get("/api/v1/status")->status, 200);
 }

@@ -58,12 +58,17 @@ TEST(DaemonConfig, DownloadLinksAreOffAndTheApiTheStationsOwnUnlessConfigured) {
                           .value();
   EXPECT_EQ(shared.shareHost, "booth-2.local");
   EXPECT_EQ(shared.shareLinkLifetime, std::chrono::seconds(60));
+  const auto ipv6 = parseConfig(std::string(kMinimal) + "[downloads]\nshare_host = \"fd00::20\"\n", "/etc/scanstation/scanstation.toml");
+  ASSERT_TRUE(ipv6) << ipv6.error().message;
+  EXPECT_EQ(ipv6->shareHost, "fd00::20");
 }
 
 TEST(DaemonConfig, ADownloadHostIsAHostAloneAndBadValuesAreRefusedByName) {
   for (const auto& [line, expected] : std::vector<std::pair<std::string, std::string>>{
            {"share_host = \"http://192.168.1.20\"", "downloads.share_host: 'http://192.168.1.20': expected a host name or an IP address"},
            {"share_host = \"booth 2\"", "downloads.share_host: 'booth 2': expected a host name"},
+           {"share_host = \"booth-2.local:8080\"", "downloads.share_host: 'booth-2.local:8080': expected a host name"},
+           {"share_host = \"192.168.1.20:8080\"", "downloads.share_host: '192.168.1.20:8080': expected a host name"},
            {"share_host = \"\"", "downloads.share_host: expected a non-empty string"},
            {"share_host = 7", "downloads.share_host: expected a non-empty string"},
            {"link_seconds = 0", "downloads.link_seconds: 0 is out of range [1, 86400]"},
@@ -96,12 +101,16 @@ TEST(DaemonConfig, ADownloadHostTheDaemonDoesNotListenOnIsRefused) {
             std::string::npos)
       << unreachable.error().message;
   EXPECT_TRUE(load("0.0.0.0:8080", "192.168.1.20"));
-  EXPECT_TRUE(load("192.168.1.20:8080", "192.168.1.20"));
+  // On the share address alone, the kiosk's loopback would find no API to answer it.
+  const auto kioskLocked = load("192.168.1.20:8080", "192.168.1.20");
+  ASSERT_FALSE(kioskLocked);
+  EXPECT_NE(kioskLocked.error().message.find("server.listen: on 192.168.1.20 alone, the station's own screen"), std::string::npos)
+      << kioskLocked.error().message;
   EXPECT_TRUE(load("127.0.0.1:8080", "127.0.0.1")) << "on the station itself (the tests)";
 }
 
 TEST(Loopback, IsTheStationItselfInEachOfItsSpellings) {
-  for (const char* host : {"127.0.0.1", "127.4.5.6", "localhost", "::1", "::ffff:127.0.0.1"}) EXPECT_TRUE(isLoopback(host)) << host;
+  for (const char* host : {"127.0.0.1", "127.4.5.6", "localhost", "::1", "[::1]", "::ffff:127.0.0.1"}) EXPECT_TRUE(isLoopback(host)) << host;
   for (const char* host : {"0.0.0.0", "192.168.1.20", "::ffff:10.0.0.1", "fe80::1", "", "127"}) EXPECT_FALSE(isLoopback(host)) << host;
 }
 

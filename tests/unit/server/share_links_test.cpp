@@ -45,9 +45,18 @@ TEST(SharePage, LinksEachFileAndSaysHowLongTheLinkStillWorks) {
   const std::string page = sharePage("/share/abc", std::chrono::seconds(899));
   for (const char* file : {"scene.glb", "scene.obj", "scene.mtl", "measurements.json"})
     EXPECT_NE(page.find(std::string("href=\"/share/abc/") + file + "\""), std::string::npos) << file;
-  EXPECT_NE(page.find("15 more minutes"), std::string::npos);
-  EXPECT_NE(sharePage("/share/abc", std::chrono::seconds(5)).find("1 more minute,"), std::string::npos);
+  EXPECT_NE(page.find("works for 15 minutes more,"), std::string::npos) << page;
+  EXPECT_NE(sharePage("/share/abc", std::chrono::seconds(5)).find("works for 5 seconds more,"), std::string::npos);
   EXPECT_NE(page.find("name=\"viewport\""), std::string::npos) << "laid out for a phone";
+}
+
+TEST(SharePage, DurationsReadAsAPersonSaysThem) {
+  EXPECT_EQ(durationText(std::chrono::seconds(900)), "15 minutes");
+  EXPECT_EQ(durationText(std::chrono::seconds(60)), "1 minute");
+  EXPECT_EQ(durationText(std::chrono::seconds(89)), "1 minute");
+  EXPECT_EQ(durationText(std::chrono::seconds(30)), "30 seconds");
+  EXPECT_EQ(durationText(std::chrono::seconds(1)), "1 second");
+  EXPECT_EQ(durationText(std::chrono::seconds(-3)), "0 seconds") << "a link that ended while its page was made";
 }
 
 TEST(SharePage, TextIsMadeSafeForHtml) {

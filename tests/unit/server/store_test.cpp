@@ -1,6 +1,7 @@
 // The store's garment rows: a sketched garment's outline and a chosen colour kept with its row, and
 // databases made before sketched garments (schema 2) and before colours (schema 3) opened and moved
-// on, their garments kept as they were: pattern garments, in their patterns' own colours.
+// on, their garments kept as they were: pattern garments, in their patterns' own colours; one made
+// before garments (schema 1) gains their table.
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
@@ -13,7 +14,8 @@ namespace {
 
 constexpr const char* kScan = "0123456789abcdef0123456789abcdef";
 
-// scans.db as a daemon of schema 2 or 3 left it: a ready scan wearing one t-shirt.
+// scans.db as a daemon of schema 1 (no garments yet), 2 or 3 left it: a ready scan, wearing one
+// t-shirt where there were garments.
 void writeOldDatabase(const std::filesystem::path& dataFolder, int schema) {
   std::filesystem::create_directories(dataFolder / "scans" / kScan);
   sqlite3* db = nullptr;
@@ -22,15 +24,16 @@ void writeOldDatabase(const std::filesystem::path& dataFolder, int schema) {
     CREATE TABLE scans (id TEXT PRIMARY KEY, kind TEXT NOT NULL, state TEXT NOT NULL, stage TEXT NOT NULL DEFAULT '',
                         progress REAL NOT NULL DEFAULT 0, failure TEXT NOT NULL DEFAULT '', created_at_ms INTEGER NOT NULL,
                         updated_at_ms INTEGER NOT NULL);
+    PRAGMA user_version=)sql") + std::to_string(schema) + R"sql(;
+    INSERT INTO scans VALUES (')sql" + kScan + R"sql(', 'customer', 'ready', 'body', 1, '', 1, 2);
+  )sql" + (schema < 2 ? "" : std::string(R"sql(
     CREATE TABLE garments (id TEXT PRIMARY KEY, scan_id TEXT NOT NULL REFERENCES scans(id) ON DELETE CASCADE, pattern TEXT NOT NULL,
                            parameters TEXT NOT NULL, over TEXT NOT NULL DEFAULT '', revision INTEGER NOT NULL,
                            created_at_ms INTEGER NOT NULL, updated_at_ms INTEGER NOT NULL)sql") +
                           (schema >= 3 ? ", sketch TEXT NOT NULL DEFAULT ''" : "") + R"sql();
-    PRAGMA user_version=)sql" + std::to_string(schema) + R"sql(;
-    INSERT INTO scans VALUES (')sql" + kScan + R"sql(', 'customer', 'ready', 'body', 1, '', 1, 2);
     INSERT INTO garments (id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms)
       VALUES ('00000000000000aa', ')sql" + kScan + R"sql(', 't_shirt', '{"ease": 20}', '', 1, 3, 3);
-  )sql";
+  )sql");
   char* message = nullptr;
   EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &message), SQLITE_OK) << (message ? message : "");
   sqlite3_free(message);
@@ -48,10 +51,13 @@ TEST_P(OldStore, OpensAndKeepsItsGarmentsThenSketchedGarmentsOutlinesAndColours)
 
   auto old = (*store)->findGarment(kScan, "00000000000000aa");
   ASSERT_TRUE(old) << old.error().message;
-  ASSERT_TRUE(*old);
-  EXPECT_EQ((*old)->pattern, "t_shirt");
-  EXPECT_FALSE((*old)->sketched()) << "an old garment is a pattern garment";
-  EXPECT_EQ((*old)->colour, "") << "in its pattern's own colour";
+  const bool hadGarments = GetParam() >= 2;
+  ASSERT_EQ(old->has_value(), hadGarments);
+  if (hadGarments) {
+    EXPECT_EQ((*old)->pattern, "t_shirt");
+    EXPECT_FALSE((*old)->sketched()) << "an old garment is a pattern garment";
+    EXPECT_EQ((*old)->colour, "") << "in its pattern's own colour";
+  }
 
   GarmentRow skirt{"00000000000000bb", kScan, "sketched_skirt", R"({"density": 2, "tension": 0.8})", "", 1, 4, 4,
                    R"({"category": "skirt"})", "#aa0000"};
@@ -62,7 +68,7 @@ TEST_P(OldStore, OpensAndKeepsItsGarmentsThenSketchedGarmentsOutlinesAndColours)
   ASSERT_TRUE((*store)->updateGarment(skirt));
   auto rows = (*store)->listGarments(kScan);
   ASSERT_TRUE(rows) << rows.error().message;
-  ASSERT_EQ(rows->size(), 2u);
+  ASSERT_EQ(rows->size(), hadGarments ? 2u : 1u);
   EXPECT_EQ(rows->back().sketch, skirt.sketch);
   EXPECT_EQ(rows->back().colour, "#00aa00");
   EXPECT_EQ(rows->back().revision, 2);
@@ -75,7 +81,7 @@ TEST_P(OldStore, OpensAndKeepsItsGarmentsThenSketchedGarmentsOutlinesAndColours)
   EXPECT_EQ((*(*again)->findGarment(kScan, "00000000000000bb"))->colour, "#00aa00");
 }
 
-INSTANTIATE_TEST_SUITE_P(Schemas, OldStore, testing::Values(2, 3), [](const testing::TestParamInfo<int>& schema) { return "schema" + std::to_string(schema.param); });
+INSTANTIATE_TEST_SUITE_P(Schemas, OldStore, testing::Values(1, 2, 3), [](const testing::TestParamInfo<int>& schema) { return "schema" + std::to_string(schema.param); });
 
 }  // namespace
 }  // namespace scanstation::server

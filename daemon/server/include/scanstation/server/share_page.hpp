@@ -14,6 +14,9 @@ std::string sharePage(const std::string& base, std::chrono::seconds left);
 // The page of a link that opens nothing (any more): what happened, and what to do.
 std::string shareProblemPage(const std::string& title, const std::string& message);
 
+// "15 minutes", "1 minute", "30 seconds": how long a link works, as a person says it.
+std::string durationText(std::chrono::seconds duration);
+
 // Text made safe inside HTML.
 std::string escapeHtml(const std::string& text);
 
