@@ -10,14 +10,11 @@ export class ApiError extends Error {
   }
 }
 
-// The browser keeps 250 records of requests' timings, then no more: over a day, the old ones go.
-if (typeof performance !== 'undefined' && performance.addEventListener)
-  performance.addEventListener('resourcetimingbufferfull', () => performance.clearResourceTimings());
-
 export class StationApi {
   constructor(base = '') {
     this.base = base;
     this.token = null;  // the customer's token for their scan, or the operator's
+    this.daemonTimes = new Map();  // 'METHOD path' -> ms the daemon took over its latest answer
   }
 
   async request(method, path, body) {
@@ -30,6 +27,8 @@ export class StationApi {
     } catch {
       throw new ApiError(0, 'unreachable', 'The station is not answering. It may be restarting; trying again in a moment.');
     }
+    const timing = /handler;dur=([\d.]+)/.exec(response.headers.get('Server-Timing') ?? '');
+    if (timing) this.daemonTimes.set(`${method} ${path}`, Number(timing[1]));
     if (response.ok) return response;
     let code = `http_${response.status}`;
     let message = `${method} ${path} failed (${response.status})`;
@@ -40,12 +39,9 @@ export class StationApi {
     throw new ApiError(response.status, code, message);
   }
 
-  // What the daemon itself took over its latest answer from `path` (its Server-Timing header), in
-  // ms; null where the browser has no such record.
-  daemonMs(path) {
-    const entry = performance.getEntriesByName(new URL(this.base + path, location.href).href, 'resource').at(-1);
-    return entry?.serverTiming?.find((t) => t.name === 'handler')?.duration ?? null;
-  }
+  // What the daemon itself took over its latest answer to METHOD path (its Server-Timing header),
+  // in ms; null before any.
+  daemonMs(method, path) { return this.daemonTimes.get(`${method} ${path}`) ?? null; }
 
   async json(method, path, body) {
     return (await this.request(method, path, body)).json();

@@ -34,7 +34,10 @@ export function exportScreen(station) {
   // customer's own token never leaves the station's screen.
   const dialog = $('#share-dialog');
   $('#share-phone').addEventListener('click', failSafe(async () => {
-    const link = await station.api.shareLink(id());
+    const scanId = id();
+    const link = await station.api.shareLink(scanId);
+    // The screen may have been left (walked away from, timed out) while the link was made.
+    if (station.current !== 'export' || id() !== scanId) return;
     $('#share-code .qr').replaceChildren(qrSvg(link.url, 'QR code of the download link for your phone'));
     $('.share-minutes').textContent = formatDuration(link.link_seconds);
     $('.share-url').textContent = link.url;

@@ -36,7 +36,7 @@ export function sketchScreen(station) {
         await station.wardrobe.show(record);
         if (!refined && strokeEndedAt !== null) {
           const ended = strokeEndedAt, shown = performance.now();
-          const daemon = station.api.daemonMs(station.api.garmentsPath(station.session.scanId));
+          const daemon = station.api.daemonMs('POST', station.api.garmentsPath(station.session.scanId));
           strokeEndedAt = null;
           // The viewer draws in the next animation frame, before this callback of the same frame.
           requestAnimationFrame(() => {

@@ -90,7 +90,8 @@ test('a pattern garment put on, its hem dragged on the body', async () => {
   await page.waitForFunction(() => window.scanstation.wardrobe.worn[0]?.colour === '#d45087');
   const coloured = (await apiGet(daemon.url, `/api/v1/scans/${id}/garments/${shirt.id}`, token)).body;
   assert.equal(coloured.colour, '#d45087');
-  assert.equal(coloured.params.hem, changed.params.hem, 'a colour refits nothing');
+  assert.equal(coloured.revision, changed.revision + 1, 'a colour is one new revision');
+  assert.equal(coloured.params.hem, changed.params.hem, 'the hem as it was');
   await screenshot(page, 'portrait-dress');
   await tap(page, page.getByRole('button', {name: 'Take off the t shirt'}));
   await page.waitForFunction(() => window.scanstation.wardrobe.worn.length === 0);
