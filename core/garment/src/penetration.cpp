@@ -19,6 +19,8 @@ constexpr int throughPasses = 3;  // the layer's vertices poking through, pushed
 // A layer vertex outside the garment but farther than this from it is not poking through: it is
 // beyond the garment's reach (a hand below a sleeve's end that the covered mask let in).
 constexpr float maxPokeMm = 30;
+// How far beyond maxPokeMm a through-pass measures, so that the next can look at fewer vertices.
+constexpr float reachSlackMm = 10;
 constexpr float maxEdgeStepSigmas = 4;
 // The garment's vertices are searched for their closest points on the layer in runs of this
 // many, in their order: neighbours along a ring, each search bounded by the one before.
@@ -234,30 +236,32 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
   pushVerticesOut(std::move(all));
 
   // The layer's vertices outside the garment (poking through it) push its nearest triangle out.
-  // A pass moves no point of the garment by more than maxPokeMm + sigma, so a layer vertex farther
-  // from it than maxPokeMm plus that much for each pass still to come can poke through it in none
-  // of them: each pass keeps for the next only the vertices within that reach.
+  // A pass moves no point of the garment farther than its largest push, so a layer vertex farther
+  // than maxPokeMm plus that push from the garment before it cannot reach it in the next pass:
+  // each pass measures out to maxPokeMm + reachSlackMm, and the next looks only at the vertices
+  // within maxPokeMm + its push, or at all of them again after a push beyond the slack.
   const AxisAlignedBox span = garment.bounds();
-  std::vector<std::uint32_t> withinReach;
+  std::vector<std::uint32_t> inSpan;
   for (std::uint32_t i = 0; i < under.mesh->vertices.size(); ++i) {
     const float y = under.mesh->vertices[i].y();
-    if (y >= span.min.y() && y <= span.max.y() && (under.covered.empty() || under.covered[i])) withinReach.push_back(i);
+    if (y >= span.min.y() && y <= span.max.y() && (under.covered.empty() || under.covered[i])) inSpan.push_back(i);
   }
+  std::vector<std::uint32_t> withinReach = inSpan;
   std::mutex merge;
   std::vector<std::uint32_t> pushed;
   for (int pass = 0; pass < throughPasses; ++pass) {
     const GarmentVolume volume(garment);
     auto query = MeshDistanceQuery::create(garment);
     if (!query) return fail(query.error());
-    std::vector<std::uint8_t> reached(withinReach.size(), 0);
+    std::vector<float> distance(withinReach.size(), std::numeric_limits<float>::infinity());
     std::vector<std::pair<std::uint32_t, Eigen::Vector3f>> pushes;
     (void)parallelFor((withinReach.size() + searchRun - 1) / searchRun, threads, [&](std::size_t run) -> Status {
-      NearestAlongARun nearest(*query, maxPokeMm + float(throughPasses - 1 - pass) * (maxPokeMm + sigma));
+      NearestAlongARun nearest(*query, maxPokeMm + reachSlackMm);
       for (std::size_t i = run * searchRun; i < std::min(withinReach.size(), (run + 1) * searchRun); ++i) {
         const Eigen::Vector3f& p = under.mesh->vertices[withinReach[i]];
         const ClosestPoint c = nearest(p);
         if (c.triangle == ClosestPoint::kNoTriangle) continue;
-        reached[i] = 1;
+        distance[i] = c.distance;
         if (c.distance > maxPokeMm) continue;
         const Eigen::Vector3f n = faceNormal(garment, c.triangle);
         // Well inside the nearest triangle is inside the garment; only the rest need the volume's vote.
@@ -269,20 +273,26 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
       return {};
     });
     if (pushes.empty()) break;
-    std::size_t kept = 0;
-    for (std::size_t i = 0; i < withinReach.size(); ++i)
-      if (reached[i]) withinReach[kept++] = withinReach[i];
-    withinReach.resize(kept);
     report.layerVerticesThrough += pushes.size() / 3;
     // Each garment vertex moves by the largest push it was given.
     std::vector<Eigen::Vector3f> largest(garment.vertices.size(), Eigen::Vector3f::Zero());
     for (const auto& [v, by] : pushes)
       if (by.squaredNorm() > largest[v].squaredNorm()) largest[v] = by;
+    float farthest = 0;
     for (std::uint32_t v = 0; v < garment.vertices.size(); ++v)
       if (largest[v].squaredNorm() > 0) {
         moveTo(v, garment.vertices[v] + largest[v]);
         pushed.push_back(v);
+        farthest = std::max(farthest, largest[v].norm());
       }
+    if (farthest > reachSlackMm) {
+      withinReach = inSpan;
+      continue;
+    }
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < withinReach.size(); ++i)
+      if (distance[i] <= maxPokeMm + farthest) withinReach[kept++] = withinReach[i];
+    withinReach.resize(kept);
   }
   // A push out from one side of a crease may bring the garment near the other.
   std::ranges::sort(pushed);
