@@ -200,7 +200,9 @@ TEST(DressForm, ASectionAskedForAgainIsTheOneCutTheFirstTime) {
       const float y = low + (high - low) * float(i) / 700;
       const std::vector<PartContour> kept = b.form->sectionAt(y);
       ASSERT_FALSE(kept.empty()) << "at " << y;
-      if (i % 50 == 0) EXPECT_TRUE(same(kept, fresh.sectionAt(y))) << "at " << y << ", pass " << pass;
+      if (i % 50 == 0) {
+        EXPECT_TRUE(same(kept, fresh.sectionAt(y))) << "at " << y << ", pass " << pass;
+      }
     }
 }
 
