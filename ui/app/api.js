@@ -28,7 +28,10 @@ export class StationApi {
       throw new ApiError(0, 'unreachable', 'The station is not answering. It may be restarting; trying again in a moment.');
     }
     const timing = /handler;dur=([\d.]+)/.exec(response.headers.get('Server-Timing') ?? '');
-    if (timing) this.daemonTimes.set(`${method} ${path}`, Number(timing[1]));
+    if (timing) {
+      if (this.daemonTimes.size >= 256) this.daemonTimes.clear();  // paths name garments: a day of them adds up
+      this.daemonTimes.set(`${method} ${path}`, Number(timing[1]));
+    }
     if (response.ok) return response;
     let code = `http_${response.status}`;
     let message = `${method} ${path} failed (${response.status})`;
