@@ -151,6 +151,22 @@ class NearestAlongARun {
   float lastDistance_ = std::numeric_limits<float>::infinity();
 };
 
+// visit(i, p, c) for each i in [0, count): p = pointOf(i), c its closest point on `query`'s mesh
+// within `within`. The points are searched in runs of searchRun, in order (NearestAlongARun), and
+// the runs are spread over the threads.
+template <class PointOf, class Visit>
+void searchInRuns(std::size_t count, unsigned threads, const MeshDistanceQuery& query, float within, const PointOf& pointOf,
+                  const Visit& visit) {
+  (void)parallelFor((count + searchRun - 1) / searchRun, threads, [&](std::size_t run) -> Status {
+    NearestAlongARun nearest(query, within);
+    for (std::size_t i = run * searchRun; i < std::min(count, (run + 1) * searchRun); ++i) {
+      const Eigen::Vector3f p = pointOf(i);
+      visit(i, p, nearest(p));
+    }
+    return {};
+  });
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> edgeVertices(const TriangleMesh& mesh) {
@@ -211,23 +227,20 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
   std::vector<std::uint8_t> movedNow(garment.vertices.size(), 0), everMoved(garment.vertices.size(), 0);
   const auto pushVerticesOut = [&](std::vector<std::uint32_t> active) {
     for (int pass = 0; pass < creasePasses && !active.empty(); ++pass) {
-      (void)parallelFor((active.size() + searchRun - 1) / searchRun, threads, [&](std::size_t run) -> Status {
-        NearestAlongARun nearest(*under.distance);
-        for (std::size_t i = run * searchRun; i < std::min(active.size(), (run + 1) * searchRun); ++i) {
-          const std::uint32_t v = active[i];
-          movedNow[v] = 0;
-          const Eigen::Vector3f p = garment.vertices[v];
-          const auto side = sideOfLayer(*under.mesh, nearest(p), underVolume, p);
-          if (!side || side->distance >= sigma - 1e-3f) continue;
-          depth[v] = std::max(depth[v], -side->distance);
-          // Out by what it lacks, from where it is: not onto the closest point, which vertices near a
-          // corner of the layer share, and which would fold them onto one point.
-          if (edge[v]) moveEdgeOut(v, *side);
-          else moveTo(v, p + (sigma - side->distance) * side->normal);
-          movedNow[v] = everMoved[v] = 1;
-        }
-        return {};
-      });
+      searchInRuns(active.size(), threads, *under.distance, std::numeric_limits<float>::infinity(),
+                   [&](std::size_t i) { return garment.vertices[active[i]]; },
+                   [&](std::size_t i, const Eigen::Vector3f& p, const ClosestPoint& c) {
+                     const std::uint32_t v = active[i];
+                     movedNow[v] = 0;
+                     const auto side = sideOfLayer(*under.mesh, c, underVolume, p);
+                     if (!side || side->distance >= sigma - 1e-3f) return;
+                     depth[v] = std::max(depth[v], -side->distance);
+                     // Out by what it lacks, from where it is: not onto the closest point, which vertices
+                     // near a corner of the layer share, and which would fold them onto one point.
+                     if (edge[v]) moveEdgeOut(v, *side);
+                     else moveTo(v, p + (sigma - side->distance) * side->normal);
+                     movedNow[v] = everMoved[v] = 1;
+                   });
       std::erase_if(active, [&](std::uint32_t v) { return !movedNow[v]; });
     }
   };
@@ -255,23 +268,19 @@ Result<PenetrationReport> resolvePenetration(TriangleMesh& garment, const Layer&
     if (!query) return fail(query.error());
     std::vector<float> distance(withinReach.size(), std::numeric_limits<float>::infinity());
     std::vector<std::pair<std::uint32_t, Eigen::Vector3f>> pushes;
-    (void)parallelFor((withinReach.size() + searchRun - 1) / searchRun, threads, [&](std::size_t run) -> Status {
-      NearestAlongARun nearest(*query, maxPokeMm + reachSlackMm);
-      for (std::size_t i = run * searchRun; i < std::min(withinReach.size(), (run + 1) * searchRun); ++i) {
-        const Eigen::Vector3f& p = under.mesh->vertices[withinReach[i]];
-        const ClosestPoint c = nearest(p);
-        if (c.triangle == ClosestPoint::kNoTriangle) continue;
-        distance[i] = c.distance;
-        if (c.distance > maxPokeMm) continue;
-        const Eigen::Vector3f n = faceNormal(garment, c.triangle);
-        // Well inside the nearest triangle is inside the garment; only the rest need the volume's vote.
-        if ((p - c.point).dot(n) <= -sigma || volume.contains(p)) continue;
-        const Eigen::Vector3f by = (std::max(0.0f, (p - c.point).dot(n)) + sigma) * n;
-        std::lock_guard lock(merge);
-        for (std::uint32_t v : garment.triangles[c.triangle]) pushes.emplace_back(v, by);
-      }
-      return {};
-    });
+    searchInRuns(withinReach.size(), threads, *query, maxPokeMm + reachSlackMm,
+                 [&](std::size_t i) { return under.mesh->vertices[withinReach[i]]; },
+                 [&](std::size_t i, const Eigen::Vector3f& p, const ClosestPoint& c) {
+                   if (c.triangle == ClosestPoint::kNoTriangle) return;
+                   distance[i] = c.distance;
+                   if (c.distance > maxPokeMm) return;
+                   const Eigen::Vector3f n = faceNormal(garment, c.triangle);
+                   // Well inside the nearest triangle is inside the garment; only the rest need the volume's vote.
+                   if ((p - c.point).dot(n) <= -sigma || volume.contains(p)) return;
+                   const Eigen::Vector3f by = (std::max(0.0f, (p - c.point).dot(n)) + sigma) * n;
+                   std::lock_guard lock(merge);
+                   for (std::uint32_t v : garment.triangles[c.triangle]) pushes.emplace_back(v, by);
+                 });
     if (pushes.empty()) break;
     report.layerVerticesThrough += pushes.size() / 3;
     // Each garment vertex moves by the largest push it was given.
