@@ -157,7 +157,7 @@ Result<GarmentService::Cut> GarmentService::patternCut(const Dressing& dressing,
   }
   auto parameters = garment::resolveParameters(**spec, dressing.form->levels(), base);
   if (!parameters) return fail(parameters.error());
-  return Cut{*spec, std::move(*parameters), std::nullopt, {}};
+  return Cut{*spec, std::move(*parameters), std::nullopt};
 }
 
 Result<GarmentService::Cut> GarmentService::sketchCut(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request) {
@@ -188,13 +188,12 @@ Result<GarmentService::Cut> GarmentService::sketchCut(Dressing& dressing, const 
   const float density = request.density.value_or(kept == stored.end() ? kDefaultSketchDensity : kept->second);
   if (Status s = checkDensity(density); !s) return fail(s.error());
   garment::Parameters parameters{{"tension", outline.tension}, {"density", density}};
-  return Cut{nullptr, std::move(parameters), std::move(outline), {}};
+  return Cut{nullptr, std::move(parameters), std::move(outline)};
 }
 
 Result<GarmentService::Cut> GarmentService::cutOf(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request) {
-  auto cut = row.sketched() ? sketchCut(dressing, row, request) : patternCut(dressing, row, parametersFromRow(row), request);
-  if (cut) cut->colour = request.colour.value_or(row.colour);
-  return cut;
+  if (row.sketched()) return sketchCut(dressing, row, request);
+  return patternCut(dressing, row, parametersFromRow(row), request);
 }
 
 Result<const garment::Garment*> GarmentService::underOf(Dressing& dressing, const GarmentRow& row) {
@@ -215,12 +214,11 @@ Status GarmentService::fitAndStore(Dressing& dressing, GarmentRow& row, const Cu
   next.pattern = fit->garment.name;  // a sketched garment's is its category's ("sketched_skirt")
   next.parameters = parametersToJson(cut.parameters).dump();
   next.sketch = cut.outline ? garment::sketchOutlineToJson(*cut.outline) : "";
-  next.colour = cut.colour;
-  if (const auto chosen = linearColour(cut.colour)) fit->garment.colour = *chosen;
   return storeRevision(dressing, row, std::move(next), std::move(fit->garment), isNew);
 }
 
 Status GarmentService::storeRevision(Dressing& dressing, GarmentRow& row, GarmentRow next, garment::Garment garment, bool isNew) {
+  if (const auto chosen = linearColour(next.colour)) garment.colour = *chosen;  // else the pattern's own, as fitted
   auto glb = sceneToGlb({{garmentSceneMesh(garment)}});
   if (!glb) return fail(glb.error());
   next.updatedAtMs = unixMillisecondsNow();
@@ -278,7 +276,6 @@ Result<GarmentRow> GarmentService::create(const std::string& scanId, const Garme
   GarmentRow row{randomHex(kGarmentIdBytes), scanId, request.pattern, "{}", request.over, 1, unixMillisecondsNow(), 0, "", request.colour.value_or("")};
   auto cut = request.sketch ? sketchCut(**d, row, request) : patternCut(**d, row, {}, request);
   if (!cut) return fail(cut.error());
-  cut->colour = row.colour;
   if (Status s = fitAndStore(**d, row, *cut, true); !s) return fail(s.error());
   return row;
 }
@@ -296,17 +293,16 @@ Result<std::vector<GarmentRow>> GarmentService::update(const std::string& scanId
     return fail(ErrorCode::InvalidInput, "pattern: garment " + id + " is a " + changed.pattern + "; a new pattern is a new garment");
   if (!request.over.empty() && request.over != changed.over)
     return fail(ErrorCode::InvalidInput, "over: a garment's layer is set when it is made");
-  // A new colour alone: the garment as it is, in it; nothing needs fitting again.
+  // A new colour alone: the garment as it is, stored again in it; nothing needs fitting again.
   if (request.onlyColour() && !request.colour->empty()) {
     auto current = fitted(**d, changed);
     if (!current) return fail(current.error());
-    garment::Garment recoloured = **current;
-    recoloured.colour = *linearColour(*request.colour);
     GarmentRow next = changed;
     next.colour = *request.colour;
-    if (Status s = storeRevision(**d, changed, std::move(next), std::move(recoloured), false); !s) return fail(s.error());
+    if (Status s = storeRevision(**d, changed, std::move(next), **current, false); !s) return fail(s.error());
     return std::vector<GarmentRow>{changed};
   }
+  if (request.colour) changed.colour = *request.colour;  // the refit below stores it
   auto cut = cutOf(**d, changed, request);
   if (!cut) return fail(cut.error());
   if (Status s = fitAndStore(**d, changed, *cut, false); !s) return fail(s.error());

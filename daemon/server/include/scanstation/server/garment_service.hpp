@@ -102,7 +102,6 @@ class GarmentService {
     const garment::GarmentSpec* spec = nullptr;  // a library pattern's
     garment::Parameters parameters;
     std::optional<garment::SketchOutline> outline;
-    std::string colour;  // as GarmentRow::colour
   };
   Result<Cut> patternCut(const Dressing& dressing, const GarmentRow& row, garment::Parameters base, const GarmentRequest& request) const;
   Result<Cut> sketchCut(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request);
@@ -110,7 +109,8 @@ class GarmentService {
   Result<Cut> cutOf(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request);
   Result<const garment::Garment*> underOf(Dressing& dressing, const GarmentRow& row);  // the garment it is worn over, or null
   Status fitAndStore(Dressing& dressing, GarmentRow& row, const Cut& cut, bool isNew);
-  // The garment as `next` (its row's new revision) describes it, written whole, then its row.
+  // The garment as `next` (its row's new revision) describes it, in next's colour, written whole,
+  // then its row.
   Status storeRevision(Dressing& dressing, GarmentRow& row, GarmentRow next, garment::Garment garment, bool isNew);
 
   Store& store_;
