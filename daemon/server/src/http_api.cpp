@@ -32,6 +32,8 @@ using httplib::Response;
 constexpr std::size_t kServerThreads = 64;
 constexpr auto kEventStreamPing = std::chrono::seconds(1);
 constexpr const char* kIdPattern = "([^/]+)";
+// Where download links live: outside the API, as what a phone opens (the table's /share/ routes).
+constexpr std::string_view kSharePrefix = "/share/";
 constexpr const char* kGarmentIdPattern = "([^/.]+)";  // no dot: {gid}.glb is a path of its own
 
 // httplib 0.11 listens with a backlog of 5: a burst of new connections (clients reconnecting
@@ -65,9 +67,9 @@ void sendError(Response& res, const HttpError& error) {
 // A path as the log may keep it: a download link's secret is as good as the files it opens, and
 // only digests of it are kept.
 std::string loggablePath(const std::string& path) {
-  if (!path.starts_with("/share/")) return path;
-  const std::size_t end = path.find('/', 7);
-  return "/share/<link>" + (end == std::string::npos ? std::string() : path.substr(end));
+  if (!path.starts_with(kSharePrefix)) return path;
+  const std::size_t end = path.find('/', kSharePrefix.size());
+  return std::string(kSharePrefix) + "<link>" + (end == std::string::npos ? std::string() : path.substr(end));
 }
 
 HttpError httpError(const Error& error) {
@@ -153,8 +155,8 @@ enum class GarmentBody { New, Change };
 
 // {"pattern": NAME, "params": {NAME: NUMBER}, "strokes": {EDGE: [[x, y], ...]}, "over": GID} for a
 // pattern garment; {"strokes": DOCUMENT, "moves": [...], "tension": T, "density": D, "over": GID}
-// for a sketched one; "colour": "#rrggbb" or null for either. Each field optional here (the handler and the service say which they need);
-// a malformed one is a 400.
+// for a sketched one; "colour": "#rrggbb" or null for either. Each field optional here (the handler
+// and the service say which they need); a malformed one is a 400.
 Result<GarmentRequest> garmentRequestFromJson(const std::string& text, GarmentBody kind) {
   auto parsed = parseJson(text);
   if (!parsed) return fail(parsed.error().context("the body"));
@@ -596,7 +598,7 @@ struct HttpApi::Impl {
         !ok)
       return sendError(res, httpError(ok.error()));
     const std::string host = options.shareHost.find(':') == std::string::npos ? options.shareHost : "[" + options.shareHost + "]";
-    sendJson(res, 201, {{"url", "http://" + host + ":" + std::to_string(port) + "/share/" + link.token},
+    sendJson(res, 201, {{"url", "http://" + host + ":" + std::to_string(port) + std::string(kSharePrefix) + link.token},
                         {"expires_at_ms", link.expiresAtMs},
                         {"link_seconds", shares.lifetime().count()}});
   }
@@ -662,7 +664,7 @@ Result<std::unique_ptr<HttpApi>> HttpApi::bind(const HttpOptions& options, ScanS
   // its download links), only those links answer, unless the config opens the rest too.
   if (!options.apiFromNetwork)
     server.set_pre_routing_handler([](const Request& req, Response& res) {
-      if (isLoopback(req.remote_addr) || req.path.starts_with("/share/")) return httplib::Server::HandlerResponse::Unhandled;
+      if (isLoopback(req.remote_addr) || req.path.starts_with(kSharePrefix)) return httplib::Server::HandlerResponse::Unhandled;
       sendError(res, {403, "forbidden", "from the network this station answers only download links (/share/...); "
                                         "its API and screens are the station's own (server.api_from_network)"});
       return httplib::Server::HandlerResponse::Handled;
