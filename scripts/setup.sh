@@ -12,6 +12,9 @@ packages=(
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libspdlog-dev
   # the daemon: HTTP and events, its store, systemd readiness, watchdog and journal
   libcpp-httplib-dev libsqlite3-dev libsystemd-dev
+  # the real rig's drivers (V4L2 cameras, USB head controllers, GPIO lines), and umockdev, which
+  # emulates their devices for the tests
+  libusb-1.0-0-dev libgpiod-dev gpiod umockdev libumockdev-dev libglib2.0-dev
   # tests: an independent glTF reader to check the glb writer against, and node + npm for the
   # Khronos glTF validator (tools/gltf-validator)
   libtinygltf-dev nodejs

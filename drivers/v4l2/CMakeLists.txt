@@ -1,0 +1,1 @@
+# filled by the v4l2 driver

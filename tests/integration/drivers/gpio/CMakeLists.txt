@@ -1,0 +1,1 @@
+# gpio tests against emulated devices

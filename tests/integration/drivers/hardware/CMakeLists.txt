@@ -1,0 +1,1 @@
+# hardware tests against emulated devices

@@ -1,0 +1,1 @@
+# v4l2 tests against emulated devices
