@@ -1,0 +1,101 @@
+#pragma once
+// The real rig: the backend of the hardware interface that composes, per the station's wiring,
+// each head's camera and projector controller and the GPIO board's lines, and runs the capture
+// schedule with them (docs/hardware-rig.md).
+//
+// One group's capture: every head of the group gets its exposure sync and its projector on;
+// then for each pattern of the set, SELECT_PATTERN on every head, one trigger pulse, and one
+// frame from each camera; at the end, or on any failure, every projector off. The safety lines
+// are watched throughout, in waits of at most kSafetyPoll: an interlock or emergency stop that
+// opens turns every projector off and ends the capture, well within 50 ms.
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "scanstation/drivers/camera.hpp"
+#include "scanstation/drivers/hardware/station_wiring.hpp"
+#include "scanstation/drivers/head_controller.hpp"
+#include "scanstation/drivers/rig.hpp"
+#include "scanstation/drivers/station_lines.hpp"
+
+namespace scanstation {
+
+// Where the hardware rig gets its devices from: the real backends (V4L2, libusb, libgpiod), or a
+// test's.
+class HardwareDevices {
+ public:
+  virtual ~HardwareDevices() = default;
+  virtual Result<std::unique_ptr<StationLines>> openLines(const StationWiring& wiring) = 0;
+  virtual Result<std::unique_ptr<HeadControllerBus>> openControllerBus() = 0;
+  virtual Result<std::unique_ptr<Camera>> openCamera(const HeadWiring& head) = 0;
+};
+
+// What `scanstation selftest` reports of one head.
+struct HeadSelfTest {
+  std::string headId;
+  bool passed = false;
+  std::string identity;        // "firmware 1.3, 1024x768, 22 patterns"
+  double temperatureC = 0;
+  double darkMean = 0;         // mean grey of a frame with the projector off
+  double litMean = 0;          // ... and with it showing white
+  std::vector<std::string> problems;
+};
+
+class HardwareRig final : public Rig {
+ public:
+  // The longest the capture goes without looking at the safety lines.
+  static constexpr Microseconds kSafetyPoll{2'000};
+  // A lit frame must be at least this much brighter (mean grey) than a dark one.
+  static constexpr double kSelfTestContrast = 20;
+
+  static std::unique_ptr<HardwareRig> create(StationWiring wiring, std::shared_ptr<HardwareDevices> devices,
+                                             std::shared_ptr<Clock> clock);
+  ~HardwareRig() override;
+
+  // Checks every connected head: identify, temperature, a dark and a lit frame. The rig must be
+  // open and the safety lines closed (the projectors light).
+  Result<std::vector<HeadSelfTest>> selfTest();
+
+ private:
+  struct HeadSlot;
+  HardwareRig(StationWiring wiring, std::shared_ptr<HardwareDevices> devices, std::shared_ptr<Clock> clock);
+
+  Status doOpen() override;
+  Result<std::vector<HeadInfo>> doHeads() override;
+  Status doConfigure(const RigConfiguration& configuration) override;
+  Status doCapture(std::size_t group, const std::vector<std::string>& heads, const FrameSink& deliver) override;
+  void doAbort() override;
+  void doClose() override;
+
+  HeadSlot& slot(std::string_view headId);
+  std::string describe(const HeadSlot& slot) const;
+  void reopenMissingCameras();
+  void onHotplug(const HeadControllerBus::Arrival& arrival);
+  void onStatus(const std::string& serial, const ControllerStatus& status);
+  int exposureOf(const HeadSlot& slot) const;
+  Status startHead(HeadSlot& slot);
+  // Turns the projectors of `slots` off and stops their cameras; returns the first failure.
+  Status stopHeads(const std::vector<HeadSlot*>& slots);
+  void allProjectorsOff();
+  // Collects the lines' events, waiting up to `timeout` for the first; an opened safety line
+  // turns every projector off and is returned as an Interlock error.
+  Status watchSafety(Microseconds timeout);
+  // Waits until `deadline` on the rig's clock, watching the safety lines and abort().
+  Status waitUntil(Microseconds deadline);
+  Result<CameraFrame> awaitFrame(HeadSlot& slot, Microseconds triggeredAt, Microseconds deadline);
+  Status captureFrames(const std::vector<HeadSlot*>& slots, std::size_t index, const PatternFrame& pattern,
+                       const FrameSink& deliver);
+  Result<CameraFrame> selfTestFrame(HeadSlot& slot, int patternIndex, int intensityPerMille);
+
+  StationWiring wiring_;
+  std::shared_ptr<HardwareDevices> devices_;
+  std::unique_ptr<StationLines> lines_;
+  std::unique_ptr<HeadControllerBus> bus_;
+  std::vector<std::unique_ptr<HeadSlot>> slots_;
+  Microseconds scanStart_{0};
+  Microseconds nextTrigger_{0};
+};
+
+}  // namespace scanstation
