@@ -23,11 +23,22 @@ struct SynthArguments {
 int runSynth(const SynthArguments& args);
 
 struct CaptureArguments {
-  std::string rig;  // an address: sim:RECORDING[?faults]
+  std::string rig;  // an address: sim:RECORDING[?faults] or hardware:STATION_WIRING
   std::filesystem::path out;
   int frameTimeoutMs = 500;
 };
 int runCapture(const CaptureArguments& args);
+
+struct DevicesArguments {
+  std::filesystem::path wiring;  // a station wiring (config/stations/*.toml)
+};
+int runDevices(const DevicesArguments& args);
+
+struct SelftestArguments {
+  std::filesystem::path wiring;
+  int frameTimeoutMs = 500;
+};
+int runSelftest(const SelftestArguments& args);
 
 struct ProcessArguments {
   std::filesystem::path recording;

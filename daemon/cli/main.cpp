@@ -25,9 +25,22 @@ int main(int argc, char** argv) {
 
   CaptureArguments capture;
   auto* captureCommand = app.add_subcommand("capture", "record what a rig delivers into a new recording");
-  captureCommand->add_option("--rig", capture.rig, "rig address: sim:RECORDING[?pace=real&disconnect=HEAD:K&...]")->required();
+  captureCommand->add_option("--rig", capture.rig,
+                             "rig address: sim:RECORDING[?pace=real&disconnect=HEAD:K&...], or hardware:STATION_WIRING (config/stations/*.toml)")
+      ->required();
   captureCommand->add_option("--out", capture.out, "new recording folder (must not exist)")->required();
   captureCommand->add_option("--frame-timeout-ms", capture.frameTimeoutMs, "longest wait for one frame")
+      ->check(CLI::Range(1, 60000));
+
+  DevicesArguments devices;
+  auto* devicesCommand = app.add_subcommand("devices", "list the cameras, head controllers and GPIO lines present, and the heads they belong to");
+  devicesCommand->add_option("wiring", devices.wiring, "station wiring (config/stations/*.toml)")->required();
+
+  SelftestArguments selftest;
+  auto* selftestCommand =
+      app.add_subcommand("selftest", "check every head of the real rig: identify, temperature, a dark and a lit frame");
+  selftestCommand->add_option("wiring", selftest.wiring, "station wiring (config/stations/*.toml)")->required();
+  selftestCommand->add_option("--frame-timeout-ms", selftest.frameTimeoutMs, "longest wait for one frame")
       ->check(CLI::Range(1, 60000));
 
   ProcessArguments process;
@@ -85,6 +98,8 @@ int main(int argc, char** argv) {
   spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::err);
   if (*synthCommand) return runSynth(synth);
   if (*captureCommand) return runCapture(capture);
+  if (*devicesCommand) return runDevices(devices);
+  if (*selftestCommand) return runSelftest(selftest);
   if (*processCommand) return runProcess(process);
   if (*bodyCommand) return runBody(body);
   if (*garmentsCommand) return runGarments(garments);

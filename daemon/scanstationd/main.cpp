@@ -12,6 +12,7 @@
 #include <cstdio>
 
 #include "scanstation/common/logging.hpp"
+#include "scanstation/drivers/recording/recording_rig.hpp"
 #include "scanstation/pipeline/rig_address.hpp"
 #include "scanstation/rig/rig_toml.hpp"
 #include "scanstation/server/config.hpp"
@@ -47,9 +48,11 @@ int waitForSignal(const sigset_t& signals, std::chrono::milliseconds timeout) {
   return signal > 0 ? signal : 0;
 }
 
-// The rig of the config, checked against the rig definition the config names, if any.
+// The rig of the config, checked against the rig definition the config names, if any, and
+// teeing every scan into rig.field_recordings where that is set.
 Result<std::unique_ptr<Rig>> openRig(const DaemonConfig& config) {
-  auto rig = createRig(config.rigBackend, std::make_shared<SteadyClock>());
+  const auto clock = std::make_shared<SteadyClock>();
+  auto rig = createRig(config.rigBackend, clock);
   if (!rig) return fail(rig.error().context("rig.backend"));
   if (config.rigDefinition) {
     auto definition = loadRigToml(*config.rigDefinition);
@@ -59,6 +62,7 @@ Result<std::unique_ptr<Rig>> openRig(const DaemonConfig& config) {
                                                definition->name + "', but " + config.rigBackend + " is rig '" +
                                                (*rig)->definition().name + "'");
   }
+  if (config.fieldRecordings) return std::unique_ptr<Rig>(RecordingRig::create(std::move(*rig), *config.fieldRecordings, clock));
   return rig;
 }
 
@@ -87,7 +91,7 @@ int main(int argc, char** argv) {
   app.add_option("--config", configFile, "configuration (TOML; every key is documented in config/scanstation.toml)");
   app.add_option("--listen", overrides.listen, "HOST:PORT to listen on, overriding server.listen (port 0: any free port)");
   app.add_option("--data", overrides.dataFolder, "data folder, overriding store.data");
-  app.add_option("--rig", overrides.rigBackend, "rig backend, overriding rig.backend: sim:RECORDING[?faults] or hardware");
+  app.add_option("--rig", overrides.rigBackend, "rig backend, overriding rig.backend: sim:RECORDING[?faults] or hardware:STATION_WIRING");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -19,8 +19,9 @@ constexpr std::size_t kMinimumTokenLength = 16;
 constexpr std::string_view kLogLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
 
 Status checkRigBackend(const std::string& backend) {
-  if (backend.starts_with("sim:") || backend == "hardware") return {};
-  return fail(ErrorCode::InvalidInput, "'" + backend + "': expected sim:RECORDING_FOLDER[?faults] or hardware");
+  if ((backend.starts_with("sim:") || backend.starts_with("hardware:")) && backend.find(':') + 1 < backend.size()) return {};
+  return fail(ErrorCode::InvalidInput,
+              "'" + backend + "': expected sim:RECORDING_FOLDER[?faults] or hardware:STATION_WIRING (a config/stations/*.toml)");
 }
 
 // Reads one section's keys into the config; each key's reader checks its own value.
@@ -96,13 +97,12 @@ class SectionReader {
   }
 
  private:
-  // sim:PATH?faults with a relative PATH is taken relative to the file's folder.
+  // sim:PATH?faults and hardware:PATH with a relative PATH are taken relative to the file's folder.
   std::string resolveRigBackend(const std::string& backend) const {
-    if (!backend.starts_with("sim:")) return backend;
+    const std::size_t colon = backend.find(':');
     const std::size_t query = backend.find('?');
-    const std::string folder = backend.substr(4, query == std::string::npos ? std::string::npos : query - 4);
-    if (folder.empty()) return backend;
-    return "sim:" + resolve(folder).string() + (query == std::string::npos ? "" : backend.substr(query));
+    const std::string path = backend.substr(colon + 1, query == std::string::npos ? std::string::npos : query - colon - 1);
+    return backend.substr(0, colon + 1) + resolve(path).string() + (query == std::string::npos ? "" : backend.substr(query));
   }
 
   std::string source_;
@@ -215,6 +215,7 @@ Result<DaemonConfig> parseConfig(std::string_view text, const fs::path& source) 
       {"rig",
        {{"backend", key(config.rigBackend, method(&SectionReader::rigBackend))},
         {"definition", key(config.rigDefinition, path)},
+        {"field_recordings", key(config.fieldRecordings, path)},
         {"frame_timeout_ms", key(config.frameTimeout, integer(1, 60'000))}}},
       {"access", {{"operator_token", key(config.operatorToken, method(&SectionReader::secret))}}},
       {"downloads",

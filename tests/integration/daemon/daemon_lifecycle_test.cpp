@@ -136,7 +136,8 @@ INSTANTIATE_TEST_SUITE_P(
         ConfigCase{"ShortToken", "operator-token-for-the-tests", "short", {}, "access.operator_token: too short"},
         ConfigCase{"MissingBackend", "backend = ", "# backend = ", {}, "rig.backend: missing"},
         ConfigCase{"NotToml", "[server]", "[server", {}, "config.toml:1"},
-        ConfigCase{"HardwareRig", "", "", {"--rig", "hardware"}, "not available yet"},
+        ConfigCase{"HardwareWithoutWiring", "", "", {"--rig", "hardware"}, "hardware:STATION_WIRING"},
+        ConfigCase{"HardwareNoWiring", "", "", {"--rig", "hardware:/nonexistent/station.toml"}, "/nonexistent/station.toml"},
         ConfigCase{"NoRecording", "", "", {"--rig", "sim:/nonexistent/recording"}, "/nonexistent/recording"},
         ConfigCase{"BadListenOverride", "", "", {"--listen", "localhost"}, "--listen"}),
     test::CaseName());

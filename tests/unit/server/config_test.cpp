@@ -48,6 +48,26 @@ TEST(DaemonConfig, AnAbsoluteSimulatedRecordingStaysAsItIs) {
             "sim:/srv/demo?pace=real&timeout=back-mid:0");
 }
 
+TEST(DaemonConfig, TheHardwareRigsWiringAndTheFieldRecordingsAreTakenFromTheFilesFolder) {
+  std::string text = kMinimal;
+  text.replace(text.find("sim:../recordings/demo?pace=real&timeout=back-mid:0"), 51, "hardware:stations/booth.toml");
+  text.insert(text.find("definition ="), "field_recordings = \"../field\"\n");
+  const auto config = parseConfig(text, "/etc/scanstation/scanstation.toml");
+  ASSERT_TRUE(config) << config.error().message;
+  EXPECT_EQ(config->rigBackend, "hardware:/etc/scanstation/stations/booth.toml");
+  EXPECT_EQ(config->fieldRecordings, std::filesystem::path("/etc/field"));
+  EXPECT_FALSE(parseConfig(kMinimal, "/etc/scanstation/scanstation.toml")->fieldRecordings) << "off unless set";
+  for (const char* backend : {"hardware", "hardware:", "sim:", "usb:/dev/x"}) {
+    std::string bad = kMinimal;
+    bad.replace(bad.find("sim:../recordings/demo?pace=real&timeout=back-mid:0"), 51, backend);
+    const auto refused = parseConfig(bad, "/etc/scanstation/scanstation.toml");
+    ASSERT_FALSE(refused) << backend;
+    EXPECT_NE(refused.error().message.find("rig.backend: '" + std::string(backend) + "': expected sim:RECORDING_FOLDER"),
+              std::string::npos)
+        << refused.error().message;
+  }
+}
+
 TEST(DaemonConfig, DownloadLinksAreOffAndTheApiTheStationsOwnUnlessConfigured) {
   const auto plain = parseConfig(kMinimal, "/etc/scanstation/scanstation.toml").value();
   EXPECT_TRUE(plain.shareHost.empty());

@@ -1,7 +1,7 @@
 #pragma once
 // Chooses the rig backend from an address, for the command-line tool and the daemon alike:
-// sim:PATH[?faults] replays a recording; "hardware" names the real rig, whose backends are
-// still to come (drivers/).
+// sim:PATH[?faults] replays a recording; hardware:WIRING opens the real rig as a station wiring
+// file (config/stations/*.toml) says it is wired.
 
 #include <memory>
 #include <string_view>

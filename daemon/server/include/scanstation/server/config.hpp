@@ -27,8 +27,9 @@ struct DaemonConfig {
   std::filesystem::path uiFolder;           // served at /
   std::filesystem::path dataFolder;         // the store: scans.db and scans/<id>/
   std::chrono::seconds retention{24 * 3600};  // customer scans older than this are deleted
-  std::string rigBackend;                   // sim:RECORDING[?faults], or hardware
+  std::string rigBackend;                   // sim:RECORDING[?faults], or hardware:STATION_WIRING
   std::optional<std::filesystem::path> rigDefinition;  // must agree with the rig's own, if given
+  std::optional<std::filesystem::path> fieldRecordings;  // where every scan is also kept as a recording
   std::chrono::milliseconds frameTimeout{500};
   std::string operatorToken;                // Authorization: Bearer <token> for /api/v1/operator/
   // The station's name or address on the shop's network, which customers' phones reach it at:
