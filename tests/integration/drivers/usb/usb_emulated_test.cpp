@@ -129,13 +129,16 @@ TEST_F(UsbEmulated, EachRequestReachesTheControllerWithItsValues) {
   EXPECT_EQ(requests[4].length, 16);
 }
 
-TEST_F(UsbEmulated, RequestsTakeWellUnderAMillisecondEach) {
+TEST_F(UsbEmulated, TwoHundredRequestsInARowAllArriveInOrder) {
   constexpr int kRequests = 200;
   const auto start = Clock::now();
   for (int i = 0; i < kRequests; ++i) ASSERT_TRUE(controller_->selectPattern(i % 23));
   const double msPerRequest = std::chrono::duration<double, std::milli>(Clock::now() - start).count() / kRequests;
   std::printf("SELECT_PATTERN through libusb and umockdev: %.3f ms per request\n", msPerRequest);
   RecordProperty("ms_per_request", std::to_string(msPerRequest));
+  const auto requests = head_->protocolRequests();
+  ASSERT_EQ(requests.size(), static_cast<std::size_t>(kRequests));
+  for (int i = 0; i < kRequests; ++i) EXPECT_EQ(requests[i].value, i % 23);
   EXPECT_EQ(head_->projector().pattern, (kRequests - 1) % 23);
 }
 
@@ -210,14 +213,18 @@ TEST_F(UsbEmulated, AnUnpluggedControllerComesBackWithItsConfiguration) {
 
 TEST_F(UsbEmulated, AControllerUnpluggedDuringARequestFailsItAsDisconnected) {
   head_->setAnswering(false);
+  // Unplugs it once the request is in the controller's hands (held, unanswered), before the
+  // first 100 ms try is over.
   std::thread unplugger([this] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    const auto deadline = Clock::now() + std::chrono::seconds(5);
+    while (head_->protocolRequests().empty() && Clock::now() < deadline) std::this_thread::yield();
     head_->unplug();
   });
   auto sent = controller_->selectPattern(3);
   unplugger.join();
   ASSERT_FALSE(sent);
   EXPECT_EQ(sent.error().code, ErrorCode::Disconnected) << sent.error().message;
+  EXPECT_EQ(head_->protocolRequests().size(), 1u) << "not retried";
   EXPECT_FALSE(controller_->connected());
   EXPECT_TRUE(hotplug_.waitFor("left TC2-H04"));
 }
