@@ -219,6 +219,9 @@ void LibusbBus::submitStatusTransfer(OpenDevice& open) {
 }
 
 void LibusbBus::arrive(libusb_device* device) {
+  // The registration's enumeration and a udev "add" can both report one device.
+  for (const auto& open : open_)
+    if (open->device == device) return;
   const std::string where = "USB device on bus " + std::to_string(libusb_get_bus_number(device)) + " address " +
                             std::to_string(libusb_get_device_address(device));
   libusb_device_descriptor descriptor{};
