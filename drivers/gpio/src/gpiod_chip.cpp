@@ -1,0 +1,202 @@
+// The GpioChip seam on libgpiod 1.6 (the v1 character-device API), the chip listing, and the
+// factory that puts the two together. libgpiod stays inside this file.
+
+#include <gpiod.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include <fmt/format.h>
+
+#include "scanstation/drivers/gpio/gpio_chip.hpp"
+
+namespace scanstation::gpio {
+namespace {
+
+std::string orEmpty(const char* text) { return text ? text : ""; }
+
+// libgpiod reports failures in errno; a failure that left none still reads as one.
+Errno lastError() { return errno != 0 ? errno : EIO; }
+
+Microseconds toMicroseconds(const timespec& ts) {
+  return Microseconds{static_cast<long long>(ts.tv_sec) * 1'000'000 + ts.tv_nsec / 1'000};
+}
+
+GpioLineInfo infoOf(gpiod_line* line) {
+  return {gpiod_line_offset(line), orEmpty(gpiod_line_name(line)), orEmpty(gpiod_line_consumer(line)),
+          gpiod_line_direction(line) == GPIOD_LINE_DIRECTION_OUTPUT};
+}
+
+class GpiodChip final : public GpioChip {
+ public:
+  explicit GpiodChip(gpiod_chip* chip) : chip_(chip) {}
+  ~GpiodChip() override { gpiod_chip_close(chip_); }  // releases every line requested
+  GpiodChip(const GpiodChip&) = delete;
+  GpiodChip& operator=(const GpiodChip&) = delete;
+
+  std::string name() const override { return orEmpty(gpiod_chip_name(chip_)); }
+  std::string label() const override { return orEmpty(gpiod_chip_label(chip_)); }
+
+  SysResult<unsigned> findLine(const std::string& lineName) override {
+    errno = 0;
+    gpiod_line* line = gpiod_chip_find_line(chip_, lineName.c_str());
+    if (!line) return std::unexpected(lastError());
+    return gpiod_line_offset(line);
+  }
+
+  SysResult<GpioLineInfo> lineInfo(unsigned offset) override {
+    auto line = lineAt(offset);
+    if (!line) return std::unexpected(line.error());
+    if (gpiod_line_update(*line) < 0) return std::unexpected(lastError());
+    return infoOf(*line);
+  }
+
+  SysStatus requestOutput(unsigned offset, const std::string& consumer, bool high) override {
+    return request(offset, [&](gpiod_line* line) { return gpiod_line_request_output(line, consumer.c_str(), high); });
+  }
+
+  SysResult<bool> readInput(unsigned offset, const std::string& consumer) override {
+    if (auto requested =
+            request(offset, [&](gpiod_line* line) { return gpiod_line_request_input(line, consumer.c_str()); });
+        !requested)
+      return std::unexpected(requested.error());
+    gpiod_line* line = gpiod_chip_get_line(chip_, offset);
+    const int value = gpiod_line_get_value(line);
+    const Errno error = lastError();
+    gpiod_line_release(line);
+    if (value < 0) return std::unexpected(error);
+    return value == 1;
+  }
+
+  SysStatus requestEdges(unsigned offset, const std::string& consumer, EdgeRequest edges) override {
+    return request(offset, [&](gpiod_line* line) {
+      return edges == EdgeRequest::Both ? gpiod_line_request_both_edges_events(line, consumer.c_str())
+                                        : gpiod_line_request_rising_edge_events(line, consumer.c_str());
+    });
+  }
+
+  SysStatus setValue(unsigned offset, bool high) override {
+    auto line = lineAt(offset);
+    if (!line) return std::unexpected(line.error());
+    if (gpiod_line_set_value(*line, high ? 1 : 0) < 0) return std::unexpected(lastError());
+    return {};
+  }
+
+  SysResult<bool> getValue(unsigned offset) override {
+    auto line = lineAt(offset);
+    if (!line) return std::unexpected(line.error());
+    const int value = gpiod_line_get_value(*line);
+    if (value < 0) return std::unexpected(lastError());
+    return value == 1;
+  }
+
+  SysResult<std::vector<unsigned>> waitEdges(const std::vector<unsigned>& offsets, Microseconds timeout) override {
+    if (offsets.size() > GPIOD_LINE_BULK_MAX_LINES) return std::unexpected(EINVAL);
+    gpiod_line_bulk lines;
+    gpiod_line_bulk_init(&lines);
+    for (const unsigned offset : offsets) {
+      auto line = lineAt(offset);
+      if (!line) return std::unexpected(line.error());
+      gpiod_line_bulk_add(&lines, *line);
+    }
+    const timespec wait{static_cast<time_t>(timeout.count() / 1'000'000),
+                        static_cast<long>(timeout.count() % 1'000'000) * 1'000};
+    gpiod_line_bulk ready;
+    gpiod_line_bulk_init(&ready);
+    errno = 0;
+    const int waited = gpiod_line_event_wait_bulk(&lines, &wait, &ready);
+    if (waited < 0) return std::unexpected(lastError());
+    std::vector<unsigned> result;
+    for (unsigned i = 0; waited > 0 && i < gpiod_line_bulk_num_lines(&ready); ++i)
+      result.push_back(gpiod_line_offset(gpiod_line_bulk_get_line(&ready, i)));
+    return result;
+  }
+
+  SysResult<std::vector<Edge>> readEdges(unsigned offset) override {
+    auto line = lineAt(offset);
+    if (!line) return std::unexpected(line.error());
+    // One read takes what is pending, up to a batch; more waits for the next call.
+    constexpr unsigned kBatch = 16;
+    gpiod_line_event read[kBatch];
+    errno = 0;
+    const int count = gpiod_line_event_read_multiple(*line, read, kBatch);
+    if (count < 0) return std::unexpected(lastError());
+    std::vector<Edge> edges;
+    for (int i = 0; i < count; ++i)
+      edges.push_back({offset, read[i].event_type == GPIOD_LINE_EVENT_RISING_EDGE ? EdgeKind::Rising : EdgeKind::Falling,
+                       toMicroseconds(read[i].ts)});
+    return edges;
+  }
+
+ private:
+  SysResult<gpiod_line*> lineAt(unsigned offset) {
+    errno = 0;
+    gpiod_line* line = gpiod_chip_get_line(chip_, offset);
+    if (!line) return std::unexpected(lastError());
+    return line;
+  }
+
+  template <typename Request>
+  SysStatus request(unsigned offset, Request&& makeRequest) {
+    auto line = lineAt(offset);
+    if (!line) return std::unexpected(line.error());
+    errno = 0;
+    if (makeRequest(*line) < 0) return std::unexpected(lastError());
+    return {};
+  }
+
+  gpiod_chip* chip_;
+};
+
+}  // namespace
+
+SysResult<std::unique_ptr<GpioChip>> openGpiodChip(const std::string& chip) {
+  errno = 0;
+  gpiod_chip* opened = gpiod_chip_open_lookup(chip.c_str());
+  if (!opened) return std::unexpected(lastError());
+  return std::make_unique<GpiodChip>(opened);
+}
+
+}  // namespace scanstation::gpio
+
+namespace scanstation {
+
+Result<std::unique_ptr<StationLines>> openGpioStationLines(const StationLineNames& names, std::shared_ptr<Clock> clock) {
+  auto chip = gpio::openGpiodChip(names.chip);
+  if (!chip)
+    return fail(chip.error() == ENOENT || chip.error() == ENODEV || chip.error() == ENOTTY ? ErrorCode::NotFound
+                                                                                            : ErrorCode::Io,
+                fmt::format("opening GPIO chip '{}' (looked up as a name, path, label and number): {}; "
+                            "`gpiodetect` lists the chips and their labels",
+                            names.chip, std::strerror(chip.error())));
+  return gpio::openStationLines(std::move(*chip), names, std::move(clock));
+}
+
+Result<std::vector<GpioChipInfo>> listGpioChips() {
+  errno = 0;
+  gpiod_chip_iter* chips = gpiod_chip_iter_new();
+  if (!chips)
+    return fail(ErrorCode::Io, fmt::format("listing the GPIO chips under /dev: {}", std::strerror(gpio::lastError())));
+  std::vector<GpioChipInfo> result;
+  gpiod_chip* chip = nullptr;
+  gpiod_foreach_chip(chips, chip) {
+    GpioChipInfo info{gpio::orEmpty(gpiod_chip_name(chip)), gpio::orEmpty(gpiod_chip_label(chip)),
+                      "/dev/" + gpio::orEmpty(gpiod_chip_name(chip)), {}};
+    for (unsigned offset = 0; offset < gpiod_chip_num_lines(chip); ++offset) {
+      errno = 0;
+      gpiod_line* line = gpiod_chip_get_line(chip, offset);
+      if (!line) {
+        const gpio::Errno error = gpio::lastError();
+        gpiod_chip_iter_free(chips);
+        return fail(ErrorCode::Io, fmt::format("reading line {} of GPIO chip {} ({}): {}", offset, info.name,
+                                               info.label, std::strerror(error)));
+      }
+      info.lines.push_back(gpio::infoOf(line));
+    }
+    result.push_back(std::move(info));
+  }
+  gpiod_chip_iter_free(chips);
+  return result;
+}
+
+}  // namespace scanstation
