@@ -1,10 +1,14 @@
-// The GpioChip seam on libgpiod 1.6 (the v1 character-device API), the chip listing, and the
-// factory that puts the two together. libgpiod stays inside this file.
+// The GpioChip seam on libgpiod 1.6 (the v1 character-device API), the chip lookup and listing,
+// and the factory that puts the seam and the station's lines together. libgpiod stays in here.
 
 #include <gpiod.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -148,13 +152,49 @@ class GpiodChip final : public GpioChip {
   gpiod_chip* chip_;
 };
 
+// The names of /dev's GPIO chips, sorted. Not libgpiod's chip iterator: it lists /dev with
+// scandir(), whose opendir() inside glibc is out of umockdev's reach, so an emulated chip would
+// be missing (hardware-and-test-facts §3); a plain directory listing is the same on a real /dev.
+SysResult<std::vector<std::string>> chipNames() {
+  std::error_code error;
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator("/dev", error)) {
+    std::string name = entry.path().filename().string();
+    if (name.starts_with("gpiochip")) names.push_back(std::move(name));
+  }
+  if (error) return std::unexpected(error.value());
+  std::ranges::sort(names);
+  return names;
+}
+
+// A path, a name under /dev, a number, or else a label (what gpiod_chip_open_lookup accepts).
+SysResult<gpiod_chip*> openChip(const std::string& chip) {
+  errno = 0;
+  if (chip.starts_with('/')) {
+    if (gpiod_chip* byPath = gpiod_chip_open(chip.c_str())) return byPath;
+    return std::unexpected(lastError());
+  }
+  if (gpiod_chip* byName = gpiod_chip_open_by_name(chip.c_str())) return byName;
+  if (!chip.empty() && std::ranges::all_of(chip, [](char c) { return c >= '0' && c <= '9'; })) {
+    if (gpiod_chip* byNumber = gpiod_chip_open_by_number(static_cast<unsigned>(std::stoul(chip)))) return byNumber;
+    return std::unexpected(lastError());
+  }
+  auto names = chipNames();
+  if (!names) return std::unexpected(names.error());
+  for (const auto& name : *names) {
+    gpiod_chip* candidate = gpiod_chip_open_by_name(name.c_str());
+    if (candidate && orEmpty(gpiod_chip_label(candidate)) == chip) return candidate;
+    if (candidate) gpiod_chip_close(candidate);
+  }
+  return std::unexpected(ENOENT);
+}
+
 }  // namespace
 
 SysResult<std::unique_ptr<GpioChip>> openGpiodChip(const std::string& chip) {
-  errno = 0;
-  gpiod_chip* opened = gpiod_chip_open_lookup(chip.c_str());
-  if (!opened) return std::unexpected(lastError());
-  return std::make_unique<GpiodChip>(opened);
+  auto opened = openChip(chip);
+  if (!opened) return std::unexpected(opened.error());
+  return std::make_unique<GpiodChip>(*opened);
 }
 
 }  // namespace scanstation::gpio
@@ -173,29 +213,30 @@ Result<std::unique_ptr<StationLines>> openGpioStationLines(const StationLineName
 }
 
 Result<std::vector<GpioChipInfo>> listGpioChips() {
-  errno = 0;
-  gpiod_chip_iter* chips = gpiod_chip_iter_new();
-  if (!chips)
-    return fail(ErrorCode::Io, fmt::format("listing the GPIO chips under /dev: {}", std::strerror(gpio::lastError())));
+  auto names = gpio::chipNames();
+  if (!names) return fail(ErrorCode::Io, fmt::format("listing the GPIO chips under /dev: {}", std::strerror(names.error())));
   std::vector<GpioChipInfo> result;
-  gpiod_chip* chip = nullptr;
-  gpiod_foreach_chip(chips, chip) {
-    GpioChipInfo info{gpio::orEmpty(gpiod_chip_name(chip)), gpio::orEmpty(gpiod_chip_label(chip)),
-                      "/dev/" + gpio::orEmpty(gpiod_chip_name(chip)), {}};
+  for (const auto& name : *names) {
+    const std::string path = "/dev/" + name;
+    errno = 0;
+    gpiod_chip* chip = gpiod_chip_open(path.c_str());
+    if (!chip)
+      return fail(ErrorCode::Io, fmt::format("opening GPIO chip {}: {}", path, std::strerror(gpio::lastError())));
+    GpioChipInfo info{name, gpio::orEmpty(gpiod_chip_label(chip)), path, {}};
     for (unsigned offset = 0; offset < gpiod_chip_num_lines(chip); ++offset) {
       errno = 0;
       gpiod_line* line = gpiod_chip_get_line(chip, offset);
       if (!line) {
         const gpio::Errno error = gpio::lastError();
-        gpiod_chip_iter_free(chips);
-        return fail(ErrorCode::Io, fmt::format("reading line {} of GPIO chip {} ({}): {}", offset, info.name,
-                                               info.label, std::strerror(error)));
+        gpiod_chip_close(chip);
+        return fail(ErrorCode::Io, fmt::format("reading line {} of GPIO chip {} ({}): {}", offset, path, info.label,
+                                               std::strerror(error)));
       }
       info.lines.push_back(gpio::infoOf(line));
     }
+    gpiod_chip_close(chip);
     result.push_back(std::move(info));
   }
-  gpiod_chip_iter_free(chips);
   return result;
 }
 

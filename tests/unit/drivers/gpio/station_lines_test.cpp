@@ -188,7 +188,8 @@ TEST_F(StationLinesTest, ExactlyOneLampIsLitAndNeverTwoAtOnce) {
     const unsigned expected = lamp == Lamp::Idle ? kIdle : lamp == Lamp::Capturing ? kCapturing : kFault;
     EXPECT_TRUE(state_->lines[expected].high);
     for (const unsigned other : {kIdle, kCapturing, kFault}) {
-      if (other != expected) EXPECT_FALSE(state_->lines[other].high) << state_->lines[other].name;
+      if (other == expected) continue;
+      EXPECT_FALSE(state_->lines[other].high) << state_->lines[other].name;
     }
   }
   for (const auto& set : state_->sets) {

@@ -52,7 +52,7 @@ class GpioChip {
   virtual SysResult<std::vector<Edge>> readEdges(unsigned offset) = 0;
 };
 
-// The libgpiod chip, looked up by name, label, path or number (gpiod_chip_open_lookup).
+// The libgpiod chip, looked up as gpiod_chip_open_lookup does: a path, a name, a number or a label.
 SysResult<std::unique_ptr<GpioChip>> openGpiodChip(const std::string& chip);
 
 // The station's lines on any chip: the logic the libgpiod backend and the tests share.
