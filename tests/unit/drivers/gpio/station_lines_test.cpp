@@ -127,9 +127,9 @@ class FakeChip final : public GpioChip {
 
 enum Offset : unsigned { kTrigger, kDoor, kStop, kIdle, kCapturing, kFault, kStrobeA, kStrobeB, kSpare };
 
-class StationLinesTest : public testing::Test {
+class GpioStationLinesTest : public testing::Test {
  protected:
-  StationLinesTest() {
+  GpioStationLinesTest() {
     for (const char* name : {"SCAN_TRIGGER", "DOOR_INTERLOCK", "EMERGENCY_STOP", "LAMP_IDLE", "LAMP_CAPTURING",
                              "LAMP_FAULT", "STROBE_A", "STROBE_B", "SPARE"}) {
       FakeLine line;
@@ -157,7 +157,7 @@ class StationLinesTest : public testing::Test {
   StationLineNames names_;
 };
 
-TEST_F(StationLinesTest, PulseHoldsTheTriggerHighForExactlyTheWidth) {
+TEST_F(GpioStationLinesTest, PulseHoldsTheTriggerHighForExactlyTheWidth) {
   auto lines = opened();
   ASSERT_TRUE(lines->pulseTrigger(1500us));
   ASSERT_TRUE(lines->pulseTrigger(250us));
@@ -170,7 +170,7 @@ TEST_F(StationLinesTest, PulseHoldsTheTriggerHighForExactlyTheWidth) {
   EXPECT_FALSE(state_->lines[kTrigger].high);
 }
 
-TEST_F(StationLinesTest, TriggerIsRequestedLowAndAPulseMustHaveAWidth) {
+TEST_F(GpioStationLinesTest, TriggerIsRequestedLowAndAPulseMustHaveAWidth) {
   state_->lines[kTrigger].high = true;
   auto lines = opened();
   EXPECT_FALSE(state_->lines[kTrigger].high);
@@ -180,7 +180,7 @@ TEST_F(StationLinesTest, TriggerIsRequestedLowAndAPulseMustHaveAWidth) {
   EXPECT_TRUE(state_->sets.empty());
 }
 
-TEST_F(StationLinesTest, ExactlyOneLampIsLitAndNeverTwoAtOnce) {
+TEST_F(GpioStationLinesTest, ExactlyOneLampIsLitAndNeverTwoAtOnce) {
   auto lines = opened();
   std::map<unsigned, bool> lit{{kIdle, false}, {kCapturing, false}, {kFault, false}};
   for (const Lamp lamp : {Lamp::Idle, Lamp::Capturing, Lamp::Fault, Lamp::Idle}) {
@@ -198,7 +198,7 @@ TEST_F(StationLinesTest, ExactlyOneLampIsLitAndNeverTwoAtOnce) {
   }
 }
 
-TEST_F(StationLinesTest, SafetyStateComesFromTheInitialRead) {
+TEST_F(GpioStationLinesTest, SafetyStateComesFromTheInitialRead) {
   EXPECT_FALSE(*opened()->safetyOpen());
 
   state_ = std::make_shared<FakeChipState>(*state_);
@@ -207,18 +207,18 @@ TEST_F(StationLinesTest, SafetyStateComesFromTheInitialRead) {
   EXPECT_TRUE(*opened()->safetyOpen());
 }
 
-TEST_F(StationLinesTest, AReadOnTheEdgeRequestWinsWhereTheKernelAnswersIt) {
+TEST_F(GpioStationLinesTest, AReadOnTheEdgeRequestWinsWhereTheKernelAnswersIt) {
   state_->lines[kDoor].levelOnEdgeRequest = false;  // opened between the input read and the edge request
   state_->answersReadsOnEdgeLines = true;
   EXPECT_TRUE(*opened()->safetyOpen());
 }
 
-TEST_F(StationLinesTest, TheInputReadStandsWhereTheEdgeLineCannotBeRead) {
+TEST_F(GpioStationLinesTest, TheInputReadStandsWhereTheEdgeLineCannotBeRead) {
   state_->lines[kDoor].levelOnEdgeRequest = false;  // no edge is made: the fake has no edge in its timeline
   EXPECT_FALSE(*opened()->safetyOpen());
 }
 
-TEST_F(StationLinesTest, EdgesOpenAndCloseTheSafetyState) {
+TEST_F(GpioStationLinesTest, EdgesOpenAndCloseTheSafetyState) {
   auto lines = opened();
   edge(kDoor, EdgeKind::Falling, at(100ms));
   edge(kDoor, EdgeKind::Rising, at(300ms));
@@ -241,7 +241,7 @@ TEST_F(StationLinesTest, EdgesOpenAndCloseTheSafetyState) {
   EXPECT_FALSE(*lines->safetyOpen());
 }
 
-TEST_F(StationLinesTest, EventsOfAllLinesComeFromOneWaitOldestFirst) {
+TEST_F(GpioStationLinesTest, EventsOfAllLinesComeFromOneWaitOldestFirst) {
   auto lines = opened();
   edge(kStop, EdgeKind::Falling, at(30ms));
   edge(kStrobeB, EdgeKind::Rising, at(10ms));
@@ -260,7 +260,7 @@ TEST_F(StationLinesTest, EventsOfAllLinesComeFromOneWaitOldestFirst) {
   for (std::size_t i = 1; i < events->size(); ++i) EXPECT_LT((*events)[i - 1].timestamp, (*events)[i].timestamp);
 }
 
-TEST_F(StationLinesTest, ABouncingContactGivesOneOpeningAndOneSettledClosing) {
+TEST_F(GpioStationLinesTest, ABouncingContactGivesOneOpeningAndOneSettledClosing) {
   auto lines = opened();
   for (int i = 0; i < 3; ++i) {
     edge(kDoor, EdgeKind::Falling, at(100ms + i * 2ms));
@@ -280,7 +280,7 @@ TEST_F(StationLinesTest, ABouncingContactGivesOneOpeningAndOneSettledClosing) {
   EXPECT_FALSE(*lines->safetyOpen());
 }
 
-TEST_F(StationLinesTest, AClosingShorterThanTheSettleTimeIsNotReported) {
+TEST_F(GpioStationLinesTest, AClosingShorterThanTheSettleTimeIsNotReported) {
   auto lines = opened();
   edge(kStop, EdgeKind::Falling, at(100ms));
   edge(kStop, EdgeKind::Rising, at(110ms));
@@ -295,7 +295,7 @@ TEST_F(StationLinesTest, AClosingShorterThanTheSettleTimeIsNotReported) {
   EXPECT_TRUE(*lines->safetyOpen());
 }
 
-TEST_F(StationLinesTest, StrobesAreRisingEdgesMappedToTheirHeads) {
+TEST_F(GpioStationLinesTest, StrobesAreRisingEdgesMappedToTheirHeads) {
   auto lines = opened();
   edge(kStrobeA, EdgeKind::Rising, at(5ms));
   edge(kStrobeA, EdgeKind::Falling, at(6ms));
@@ -311,7 +311,7 @@ TEST_F(StationLinesTest, StrobesAreRisingEdgesMappedToTheirHeads) {
   EXPECT_EQ((*events)[1].line, "STROBE_B");
 }
 
-TEST_F(StationLinesTest, AWaitWithNoEdgeTimesOutAfterItsTimeout) {
+TEST_F(GpioStationLinesTest, AWaitWithNoEdgeTimesOutAfterItsTimeout) {
   auto lines = opened();
   const auto before = clock_->now();
   auto events = lines->events(40ms);
@@ -324,7 +324,7 @@ TEST_F(StationLinesTest, AWaitWithNoEdgeTimesOutAfterItsTimeout) {
   EXPECT_EQ(clock_->now() - before, 40ms);  // a zero timeout only collects
 }
 
-TEST_F(StationLinesTest, SafetyOpenSeesEdgesNotYetCollectedAndKeepsThemForEvents) {
+TEST_F(GpioStationLinesTest, SafetyOpenSeesEdgesNotYetCollectedAndKeepsThemForEvents) {
   auto lines = opened();
   edge(kDoor, EdgeKind::Falling, at(1ms));
   clock_->advance(2ms);
@@ -335,7 +335,7 @@ TEST_F(StationLinesTest, SafetyOpenSeesEdgesNotYetCollectedAndKeepsThemForEvents
   EXPECT_EQ((*events)[0].kind, LineEvent::Kind::SafetyOpened);
 }
 
-TEST_F(StationLinesTest, AMissingLineIsNamedWithItsChipAndNothingIsHeld) {
+TEST_F(GpioStationLinesTest, AMissingLineIsNamedWithItsChipAndNothingIsHeld) {
   names_.lampFault = "LAMP_RED";
   auto lines = open();
   ASSERT_FALSE(lines);
@@ -345,7 +345,7 @@ TEST_F(StationLinesTest, AMissingLineIsNamedWithItsChipAndNothingIsHeld) {
   for (const auto& line : state_->lines) EXPECT_FALSE(line.requested) << line.name;
 }
 
-TEST_F(StationLinesTest, ABusyLineNamesTheProgramThatHoldsIt) {
+TEST_F(GpioStationLinesTest, ABusyLineNamesTheProgramThatHoldsIt) {
   state_->lines[kDoor].heldBy = "door-monitor";
   auto lines = open();
   ASSERT_FALSE(lines);
@@ -355,7 +355,7 @@ TEST_F(StationLinesTest, ABusyLineNamesTheProgramThatHoldsIt) {
   EXPECT_NE(lines.error().message.find("busy: 'door-monitor' holds it"), std::string::npos) << lines.error().message;
 }
 
-TEST_F(StationLinesTest, AFailingSetSaysWhichLineAndWhatTheOsSaid) {
+TEST_F(GpioStationLinesTest, AFailingSetSaysWhichLineAndWhatTheOsSaid) {
   auto lines = opened();
   state_->failSet[kTrigger] = EIO;
   const auto pulse = lines->pulseTrigger(100us);
