@@ -80,7 +80,10 @@ Result<std::unique_ptr<Camera>> openV4l2Camera(const std::string& pathOrSerial, 
     if (!found) return fail(found.error());
     path = *found;
   }
-  const auto fd = openNode(*io, path);
+  // The node a stable link points at now is the one opened (umockdev, too, knows a device only
+  // by its node's own path); the identity keeps the path it was asked by.
+  const auto resolved = io->realPath(path);
+  const auto fd = openNode(*io, resolved ? *resolved : path);
   if (!fd) return fail(fd.error());
   V4l2Node node(*io, *fd, path);
   const auto capability = queryCapability(node);
