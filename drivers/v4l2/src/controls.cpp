@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <optional>
 
@@ -15,12 +16,14 @@ namespace {
 using ControlInfo = std::optional<v4l2_queryctrl>;
 
 std::string controlName(const v4l2_queryctrl& control) {
-  return std::string(reinterpret_cast<const char*>(control.name), strnlen(reinterpret_cast<const char*>(control.name),
-                                                                          sizeof(control.name)));
+  return std::string(reinterpret_cast<const char*>(control.name),
+                     strnlen(reinterpret_cast<const char*>(control.name), sizeof(control.name)));
 }
 
 bool sameNameIgnoringCase(std::string_view a, std::string_view b) {
-  return std::ranges::equal(a, b, [](char x, char y) { return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y)); });
+  return std::ranges::equal(a, b, [](char x, char y) {
+    return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+  });
 }
 
 // The control's description, or nothing where the camera has no such control (or has it
@@ -30,7 +33,11 @@ Result<ControlInfo> queryControl(V4l2Node& node, std::uint32_t id) {
   control.id = id;
   const int error = node.ioctl(VIDIOC_QUERYCTRL, &control);
   if (error == EINVAL) return ControlInfo{};
-  if (error != 0) return fail(node.failure("VIDIOC_QUERYCTRL 0x" + std::to_string(id), error));
+  if (error != 0) {
+    char hex[16];
+    std::snprintf(hex, sizeof(hex), "0x%08x", id);
+    return fail(node.failure(std::string("VIDIOC_QUERYCTRL ") + hex, error));
+  }
   if (control.flags & V4L2_CTRL_FLAG_DISABLED) return ControlInfo{};
   return ControlInfo{control};
 }
@@ -79,7 +86,8 @@ Status setExposure(V4l2Node& node, int exposureUs) {
                 "camera " + node.name() + " has no exposure control (V4L2_CID_EXPOSURE_ABSOLUTE), so its exposure of " +
                     std::to_string(exposureUs) + " us cannot be set");
   const long units = std::max(1L, std::lround(exposureUs / 100.0));  // the control counts 100 us
-  return setControl(node, **absolute, units, std::to_string(exposureUs) + " us = " + std::to_string(units) + " x 100 us");
+  return setControl(node, **absolute, units,
+                    std::to_string(exposureUs) + " us = " + std::to_string(units) + " x 100 us");
 }
 
 Status setGain(V4l2Node& node, int gain) {

@@ -51,8 +51,8 @@ Result<std::string> findBySerial(V4l2Io& io, const std::string& serial) {
                                          "; is it plugged in?)");
   std::string both;
   for (const auto& path : matches) both += (both.empty() ? "" : ", ") + path;
-  return fail(ErrorCode::InvalidInput, "serial " + serial + " is carried by several cameras (" + both +
-                                           "): open one by its path instead");
+  return fail(ErrorCode::InvalidInput,
+              "serial " + serial + " is carried by several cameras (" + both + "): open one by its path instead");
 }
 
 std::vector<std::string> videoNodes(V4l2Io& io) {

@@ -29,13 +29,13 @@ Result<PixelLayout> checkedLayout(const V4l2Node& node, const v4l2_pix_format& a
   if (layout.bytesPerLine < rowBytes)
     return fail(ErrorCode::Device, "camera " + node.name() + ": VIDIOC_S_FMT answered bytesperline " +
                                        std::to_string(layout.bytesPerLine) + ", shorter than a row of " +
-                                       sizeText(answer.width, answer.height) + " " + fourccName(layout.fourcc) +
-                                       " (" + std::to_string(rowBytes) + " bytes)");
+                                       sizeText(answer.width, answer.height) + " " + fourccName(layout.fourcc) + " (" +
+                                       std::to_string(rowBytes) + " bytes)");
   if (layout.sizeImage < layout.bytesNeeded())
     return fail(ErrorCode::Device, "camera " + node.name() + ": VIDIOC_S_FMT answered sizeimage " +
                                        std::to_string(layout.sizeImage) + ", too small for " +
-                                       sizeText(answer.width, answer.height) + " " + fourccName(layout.fourcc) +
-                                       " (" + std::to_string(layout.bytesNeeded()) + " bytes)");
+                                       sizeText(answer.width, answer.height) + " " + fourccName(layout.fourcc) + " (" +
+                                       std::to_string(layout.bytesNeeded()) + " bytes)");
   return layout;
 }
 
@@ -61,8 +61,8 @@ Result<PixelLayout> negotiateFormat(V4l2Node& node, int width, int height) {
   for (const auto fourcc : preferredFormats())
     if (std::ranges::find(*offered, fourcc) != offered->end()) candidates.push_back(fourcc);
   if (candidates.empty())
-    return fail(ErrorCode::Unsupported, "camera " + node.name() + " offers " + formatList(*offered) +
-                                            "; the driver needs GREY, Y16 or YUYV");
+    return fail(ErrorCode::Unsupported,
+                "camera " + node.name() + " offers " + formatList(*offered) + "; the driver needs GREY, Y16 or YUYV");
 
   const std::string wanted = sizeText(static_cast<std::uint32_t>(width), static_cast<std::uint32_t>(height));
   std::string answers;

@@ -20,10 +20,13 @@ std::span<const std::uint32_t> preferredFormats() {
 
 int bytesPerPixel(std::uint32_t fourcc) {
   switch (fourcc) {
-    case V4L2_PIX_FMT_GREY: return 1;
+    case V4L2_PIX_FMT_GREY:
+      return 1;
     case V4L2_PIX_FMT_Y16:
-    case V4L2_PIX_FMT_YUYV: return 2;
-    default: return 0;
+    case V4L2_PIX_FMT_YUYV:
+      return 2;
+    default:
+      return 0;
   }
 }
 

@@ -46,11 +46,11 @@ Status V4l2CameraDevice::start(const CameraSettings& settings) {
     return fail(ErrorCode::InvalidInput, name + ": the size " + std::to_string(settings.width) + "x" +
                                              std::to_string(settings.height) + " is not a picture size");
   if (settings.exposureUs <= 0)
-    return fail(ErrorCode::InvalidInput, name + ": exposure " + std::to_string(settings.exposureUs) +
-                                             " us is not positive");
+    return fail(ErrorCode::InvalidInput,
+                name + ": exposure " + std::to_string(settings.exposureUs) + " us is not positive");
   if (settings.buffers < kMinBuffers || settings.buffers > kMaxBuffers)
-    return fail(ErrorCode::InvalidInput, name + ": a ring of " + std::to_string(settings.buffers) +
-                                             " buffers (the driver takes 2 to 32)");
+    return fail(ErrorCode::InvalidInput,
+                name + ": a ring of " + std::to_string(settings.buffers) + " buffers (the driver takes 2 to 32)");
   if (node_.lost()) return fail(ErrorCode::Disconnected, name + " was unplugged: open it again");
   stop();
 
@@ -73,8 +73,8 @@ Status V4l2CameraDevice::mapRing(std::size_t count) {
     return fail(node_.failure("VIDIOC_REQBUFS " + std::to_string(count) + " mmap buffers", error));
   ringRequested_ = true;
   if (request.count < kMinBuffers || request.count > kMaxBuffers)
-    return fail(ErrorCode::Device, "camera " + node_.name() + ": VIDIOC_REQBUFS gave " +
-                                       std::to_string(request.count) + " buffers for the " + std::to_string(count) +
+    return fail(ErrorCode::Device, "camera " + node_.name() + ": VIDIOC_REQBUFS gave " + std::to_string(request.count) +
+                                       " buffers for the " + std::to_string(count) +
                                        " asked (the driver needs 2 to 32)");
   for (std::uint32_t index = 0; index < request.count; ++index) {
     v4l2_buffer buffer = mmapBuffer(index);
@@ -137,7 +137,8 @@ Result<CameraFrame> V4l2CameraDevice::waitFrame(Microseconds timeout) {
     if (!ready) return fail(node_.failure("poll", ready.error()));
     if (*ready == 0) continue;
     if (*ready & POLLERR) {
-      if (auto restarted = restartAfterError("poll reported an error (POLLERR)"); !restarted) return fail(restarted.error());
+      if (auto restarted = restartAfterError("poll reported an error (POLLERR)"); !restarted)
+        return fail(restarted.error());
       continue;
     }
     v4l2_buffer buffer = mmapBuffer(0);
@@ -151,7 +152,8 @@ Result<CameraFrame> V4l2CameraDevice::waitFrame(Microseconds timeout) {
       continue;
     }
     if (error == EIO) {
-      if (auto restarted = restartAfterError("VIDIOC_DQBUF failed with EIO"); !restarted) return fail(restarted.error());
+      if (auto restarted = restartAfterError("VIDIOC_DQBUF failed with EIO"); !restarted)
+        return fail(restarted.error());
       continue;
     }
     return fail(node_.failure("VIDIOC_DQBUF", error));
@@ -167,8 +169,8 @@ Result<CameraFrame> V4l2CameraDevice::takeFrame(const v4l2_buffer& buffer) {
   if (buffer.flags & V4L2_BUF_FLAG_ERROR)
     frame = fail(ErrorCode::Corrupt, frameName + " came marked as damaged (V4L2_BUF_FLAG_ERROR)");
   else if (buffer.bytesused < layout_.bytesNeeded())
-    frame = fail(ErrorCode::Corrupt, frameName + " holds " + std::to_string(buffer.bytesused) + " bytes, short of the " +
-                                         std::to_string(layout_.bytesNeeded()) + " of a " +
+    frame = fail(ErrorCode::Corrupt, frameName + " holds " + std::to_string(buffer.bytesused) +
+                                         " bytes, short of the " + std::to_string(layout_.bytesNeeded()) + " of a " +
                                          std::to_string(layout_.width) + "x" + std::to_string(layout_.height) + " " +
                                          fourccName(layout_.fourcc) + " frame");
   else

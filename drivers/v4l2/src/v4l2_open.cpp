@@ -3,6 +3,7 @@
 #include <linux/videodev2.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
 #include "device_nodes.hpp"
@@ -21,16 +22,18 @@ Result<int> openNode(V4l2Io& io, const std::string& path) {
   const std::string name = "camera " + path;
   switch (fd.error()) {
     case ENOENT:
-      return fail(ErrorCode::NotFound, name + ": no such device node (is the camera plugged in? "
-                                              "`scanstation devices` lists the cameras present)");
+      return fail(ErrorCode::NotFound, name +
+                                           ": no such device node (is the camera plugged in? "
+                                           "`scanstation devices` lists the cameras present)");
     case EACCES:
     case EPERM:
-      return fail(ErrorCode::Io, name + ": permission denied: the station's user must be in the 'video' group "
-                                        "(docs/drivers/v4l2-camera.md)");
+      return fail(ErrorCode::Io, name +
+                                     ": permission denied: the station's user must be in the 'video' group "
+                                     "(docs/drivers/v4l2-camera.md)");
     case ENODEV:
     case ENXIO:
-      return fail(ErrorCode::Disconnected, name + ": the node is there but its device is gone (" +
-                                                std::strerror(fd.error()) + ")");
+      return fail(ErrorCode::Disconnected,
+                  name + ": the node is there but its device is gone (" + std::strerror(fd.error()) + ")");
     default:
       return fail(ErrorCode::Io, name + ": open failed: " + std::strerror(fd.error()));
   }
@@ -53,14 +56,14 @@ Result<Capability> queryCapability(V4l2Node& node) {
   v4l2_capability answer{};
   if (const int error = node.ioctl(VIDIOC_QUERYCAP, &answer)) {
     if (error == ENOTTY)
-      return fail(ErrorCode::Unsupported, "camera " + node.name() + " is not a V4L2 device (VIDIOC_QUERYCAP: " +
-                                              std::strerror(error) + ")");
+      return fail(ErrorCode::Unsupported,
+                  "camera " + node.name() + " is not a V4L2 device (VIDIOC_QUERYCAP: " + std::strerror(error) + ")");
     return fail(node.failure("VIDIOC_QUERYCAP", error));
   }
   const std::uint32_t capabilities =
       (answer.capabilities & V4L2_CAP_DEVICE_CAPS) ? answer.device_caps : answer.capabilities;
-  return Capability{fixedString(answer.card, sizeof(answer.card)), fixedString(answer.bus_info, sizeof(answer.bus_info)),
-                    capabilities};
+  return Capability{fixedString(answer.card, sizeof(answer.card)),
+                    fixedString(answer.bus_info, sizeof(answer.bus_info)), capabilities};
 }
 
 // The by-id link that is this path or resolves to the same node.
@@ -92,10 +95,11 @@ Result<std::unique_ptr<Camera>> openV4l2Camera(const std::string& pathOrSerial, 
     if (!capability) return fail(capability.error());
     char hex[16];
     std::snprintf(hex, sizeof(hex), "0x%08x", capability->capabilities);
-    return fail(ErrorCode::Unsupported,
-                "camera " + cameraName(path, capability->card) + " cannot capture video through streaming buffers " +
-                    "(its capabilities " + hex + " lack VIDEO_CAPTURE or STREAMING; a UVC camera's video-index1 "
-                    "node is its metadata, not its picture)");
+    return fail(ErrorCode::Unsupported, "camera " + cameraName(path, capability->card) +
+                                            " cannot capture video through streaming buffers " + "(its capabilities " +
+                                            hex +
+                                            " lack VIDEO_CAPTURE or STREAMING; a UVC camera's video-index1 "
+                                            "node is its metadata, not its picture)");
   }
   const auto links = byIdLinks(*io);
   const ByIdLink* link = linkOf(*io, links, path);

@@ -1,8 +1,8 @@
 #include "emulated_camera.hpp"
 
 #include <fcntl.h>
-#include <sys/ioctl.h>
 #include <linux/videodev2.h>
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -94,8 +94,9 @@ Result<std::unique_ptr<EmulatedCamera>> EmulatedCamera::attach(UMockdevTestbed* 
                             node + "\nN: " + node + "=00\n";
   if (!s.serial.empty()) description += "S: " + camera->byIdPath().substr(5) + "\n";
   description += "S: v4l/by-path/pci-0000:00:14.0-usb-0:" + std::to_string(s.index + 1) + ":1.0-video-index0\n";
-  description += "E: DEVNAME=/dev/" + node + "\nE: SUBSYSTEM=video4linux\nE: MAJOR=81\nE: MINOR=" +
-                 std::to_string(s.index) + "\nA: dev=81:" + std::to_string(s.index) + "\nA: name=" + s.card + "\n";
+  description += "E: DEVNAME=/dev/" + node +
+                 "\nE: SUBSYSTEM=video4linux\nE: MAJOR=81\nE: MINOR=" + std::to_string(s.index) +
+                 "\nA: dev=81:" + std::to_string(s.index) + "\nA: name=" + s.card + "\n";
   GError* error = nullptr;
   if (!umockdev_testbed_add_from_string(testbed, description.c_str(), &error)) {
     std::string message = "emulated camera " + node + ": " + (error ? error->message : "cannot add the device");
@@ -216,7 +217,8 @@ int EmulatedCamera::requestBuffers(void* argument) {
   if (backingFd_ < 0) backingFd_ = ::open(backingFile_.c_str(), O_RDWR | O_CLOEXEC);
   if (backingFd_ < 0) return EIO;
   // Not truncate(2) on /dev/videoK: the preload does not redirect it; the real file is ours.
-  const std::size_t stride = (static_cast<std::size_t>(width_) * height_ * bytesPerPixel(fourcc_) + kPage - 1) / kPage * kPage;
+  const std::size_t stride =
+      (static_cast<std::size_t>(width_) * height_ * bytesPerPixel(fourcc_) + kPage - 1) / kPage * kPage;
   if (::ftruncate(backingFd_, static_cast<off_t>(std::max<std::size_t>(count * stride, 1))) != 0) return EIO;
   return 0;
 }
@@ -343,7 +345,8 @@ int EmulatedCamera::answer(unsigned long request, void* argument) {
       }
       return EINVAL;
     }
-    case VIDIOC_REQBUFS: return requestBuffers(argument);
+    case VIDIOC_REQBUFS:
+      return requestBuffers(argument);
     case VIDIOC_QUERYBUF: {
       auto& buffer = *static_cast<v4l2_buffer*>(argument);
       if (buffer.index >= buffers_.size()) return EINVAL;
@@ -360,7 +363,8 @@ int EmulatedCamera::answer(unsigned long request, void* argument) {
       queue_.push_back(buffer.index);
       return 0;
     }
-    case VIDIOC_DQBUF: return dequeue(argument);
+    case VIDIOC_DQBUF:
+      return dequeue(argument);
     case VIDIOC_STREAMON:
       if (buffers_.empty()) return EINVAL;
       if (!streaming_) sequence_ = 0;
@@ -371,7 +375,8 @@ int EmulatedCamera::answer(unsigned long request, void* argument) {
       for (auto& b : buffers_) b.queued = false;
       queue_.clear();
       return 0;
-    default: return ENOTTY;
+    default:
+      return ENOTTY;
   }
 }
 

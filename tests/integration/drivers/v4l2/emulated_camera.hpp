@@ -42,11 +42,11 @@ struct EmulatedCameraSpec {
   std::string card = "Emulated HeadCam";
   std::string vendor = "Acme";
   std::string product = "HeadCam";
-  std::string serial = "EMU0000";  // empty: no /dev/v4l/by-id link, as a camera without a serial
-  std::vector<std::string> formats{"GREY"};       // FourCCs offered, in ENUM_FMT order
-  std::vector<std::pair<int, int>> sizes;         // empty: any size; else S_FMT answers the first
-  bool triggerControl = true;                     // has a "Trigger Mode" control
-  Microseconds frameInterval{0};                  // the fastest it delivers (0: as fast as asked)
+  std::string serial = "EMU0000";            // empty: no /dev/v4l/by-id link, as a camera without a serial
+  std::vector<std::string> formats{"GREY"};  // FourCCs offered, in ENUM_FMT order
+  std::vector<std::pair<int, int>> sizes;    // empty: any size; else S_FMT answers the first
+  bool triggerControl = true;                // has a "Trigger Mode" control
+  Microseconds frameInterval{0};             // the fastest it delivers (0: as fast as asked)
 };
 
 class EmulatedCamera {
@@ -69,9 +69,9 @@ class EmulatedCamera {
   void queueFrames(std::vector<GrayImage> frames);
 
   // Fault switches.
-  void stopDelivering(bool stopped);         // DQBUF answers EAGAIN: the client times out
-  void failDequeuesWithEio(int count = 1);   // the next `count` DQBUFs answer EIO
-  void unplug();                             // every ioctl answers ENODEV from now on
+  void stopDelivering(bool stopped);        // DQBUF answers EAGAIN: the client times out
+  void failDequeuesWithEio(int count = 1);  // the next `count` DQBUFs answer EIO
+  void unplug();                            // every ioctl answers ENODEV from now on
 
   // What the client did.
   std::uint32_t framesDelivered() const;

@@ -115,8 +115,10 @@ int FakeV4l2Device::ioctl(unsigned long request, void* argument) {
       description.pixelformat = formats[description.index];
       return 0;
     }
-    case VIDIOC_S_FMT: return setFormat(*static_cast<v4l2_format*>(argument));
-    case VIDIOC_QUERYCTRL: return queryControl(*static_cast<v4l2_queryctrl*>(argument));
+    case VIDIOC_S_FMT:
+      return setFormat(*static_cast<v4l2_format*>(argument));
+    case VIDIOC_QUERYCTRL:
+      return queryControl(*static_cast<v4l2_queryctrl*>(argument));
     case VIDIOC_S_CTRL: {
       auto& setting = *static_cast<v4l2_control*>(argument);
       FakeControl* target = control(setting.id);
@@ -150,7 +152,8 @@ int FakeV4l2Device::ioctl(unsigned long request, void* argument) {
       queue_.push_back(buffer.index);
       return 0;
     }
-    case VIDIOC_DQBUF: return dequeue(*static_cast<v4l2_buffer*>(argument));
+    case VIDIOC_DQBUF:
+      return dequeue(*static_cast<v4l2_buffer*>(argument));
     case VIDIOC_STREAMON:
       if (buffers.empty()) return EINVAL;
       streaming = true;
@@ -161,7 +164,8 @@ int FakeV4l2Device::ioctl(unsigned long request, void* argument) {
       std::ranges::fill(buffers, BufferState::Free);
       queue_.clear();
       return 0;
-    default: return ENOTTY;
+    default:
+      return ENOTTY;
   }
 }
 

@@ -31,8 +31,8 @@ struct FakeControl {
 };
 
 struct FakeFrame {
-  std::vector<std::uint8_t> bytes;       // written at the start of the buffer
-  std::uint32_t flags = 0;               // V4L2_BUF_FLAG_ERROR and the like
+  std::vector<std::uint8_t> bytes;         // written at the start of the buffer
+  std::uint32_t flags = 0;                 // V4L2_BUF_FLAG_ERROR and the like
   std::optional<std::uint32_t> bytesUsed;  // unset: bytes.size()
   Microseconds timestamp{0};
 };
@@ -51,7 +51,7 @@ class FakeV4l2Device {
 
   // How S_FMT answers: the asked size and format, unless told otherwise.
   std::optional<std::pair<std::uint32_t, std::uint32_t>> answeredSize;
-  std::uint32_t rowPadding = 0;             // bytes after each row
+  std::uint32_t rowPadding = 0;  // bytes after each row
   std::optional<std::uint32_t> answeredSizeImage;
 
   // What the camera sends: one frame per DQBUF, after the errnos queued before them.

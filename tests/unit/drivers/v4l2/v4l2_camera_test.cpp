@@ -181,7 +181,8 @@ TEST_P(V4l2ConversionTest, DeliversTheGreyPixelsOfEachFormatWithPaddedRows) {
 INSTANTIATE_TEST_SUITE_P(Formats, V4l2ConversionTest,
                          ::testing::Values(ConversionCase{V4L2_PIX_FMT_GREY, 0}, ConversionCase{V4L2_PIX_FMT_GREY, 8},
                                            ConversionCase{V4L2_PIX_FMT_Y16, 0}, ConversionCase{V4L2_PIX_FMT_Y16, 4},
-                                           ConversionCase{V4L2_PIX_FMT_YUYV, 0}, ConversionCase{V4L2_PIX_FMT_YUYV, 16}));
+                                           ConversionCase{V4L2_PIX_FMT_YUYV, 0},
+                                           ConversionCase{V4L2_PIX_FMT_YUYV, 16}));
 
 TEST_F(V4l2CameraTest, RefusesADeviceThatAnswersAnotherSizeNamingBoth) {
   device_.answeredSize = {640, 480};
