@@ -49,6 +49,17 @@ struct HardwareRig::HeadSlot {
   bool reportedConnected = false;  // what the last event said (under mutex)
   std::uint16_t reportedFaults = 0;
   bool strobeSeen = false;         // since the last trigger
+  bool lit = false;                // its projector was last turned on (the controlling thread's)
+
+  // Every request that lights or darkens the projector goes through here, so the safety path
+  // knows which projectors to turn off first.
+  Status setProjector(int intensityPerMille) {
+    auto ok = controller->setProjector(intensityPerMille);
+    // A request to light that failed may still have lit it (a reply lost on the way).
+    if (intensityPerMille > 0) lit = true;
+    else if (ok) lit = false;
+    return ok;
+  }
 
   bool connected() {
     std::lock_guard lock(mutex);
@@ -214,10 +225,10 @@ Status HardwareRig::doConfigure(const RigConfiguration& configuration) {
 
 // ---- safety ------------------------------------------------------------------------------
 
-void HardwareRig::allProjectorsOff() {
+void HardwareRig::projectorsOff(bool litOnly) {
   for (auto& s : slots_) {
-    if (!s->controller->connected()) continue;
-    if (auto ok = s->controller->setProjector(0); !ok)
+    if ((litOnly && !s->lit) || !s->controller->connected()) continue;
+    if (auto ok = s->setProjector(0); !ok)
       log()->error("{}: could not turn the projector off: {}", describe(*s), ok.error().message);
   }
 }
@@ -233,8 +244,9 @@ Status HardwareRig::watchSafety(Microseconds timeout) {
           if (s->head->id == event.headId) s->strobeSeen = true;
         break;
       case LineEvent::Kind::SafetyOpened: {
-        allProjectorsOff();
-        opened = event.line + " opened: every projector off " + milliseconds(clock().now() - event.timestamp) +
+        // Only the lit ones, so that the time is theirs; close() tells every one.
+        projectorsOff(true);
+        opened = event.line + " opened: every lit projector off " + milliseconds(clock().now() - event.timestamp) +
                  " after the edge";
         log()->warn("{}", opened);
         emit({RigEventKind::InterlockOpened, clock().now(), "", opened});
@@ -268,7 +280,7 @@ Status HardwareRig::startHead(HeadSlot& s) {
   if (auto ok = s.camera->start(settings); !ok) return fail(ok.error().context(describe(s)));
   if (auto ok = s.controller->setExposureSync(settings.exposureUs, wiring_.strobeDelayUs); !ok)
     return fail(ok.error().context(describe(s)));
-  if (auto ok = s.controller->setProjector(wiring_.projectorPerMille); !ok) return fail(ok.error().context(describe(s)));
+  if (auto ok = s.setProjector(wiring_.projectorPerMille); !ok) return fail(ok.error().context(describe(s)));
   return {};
 }
 
@@ -276,7 +288,7 @@ Status HardwareRig::stopHeads(const std::vector<HeadSlot*>& slots) {
   Status first;
   for (HeadSlot* s : slots) {
     if (s->controller->connected()) {
-      if (auto ok = s->controller->setProjector(0); !ok && first) first = fail(ok.error().context(describe(*s)));
+      if (auto ok = s->setProjector(0); !ok && first) first = fail(ok.error().context(describe(*s)));
     }
     std::lock_guard lock(s->mutex);
     if (s->camera != nullptr) s->camera->stop();
@@ -386,7 +398,7 @@ void HardwareRig::doClose() {
     bus_->setHotplugHandler({});
     bus_->setStatusHandler({});
   }
-  if (!slots_.empty()) allProjectorsOff();
+  projectorsOff(false);
   for (auto& s : slots_) {
     std::lock_guard lock(s->mutex);
     if (s->camera != nullptr) s->camera->stop();
@@ -401,13 +413,13 @@ void HardwareRig::doClose() {
 
 Result<CameraFrame> HardwareRig::selfTestFrame(HeadSlot& s, int patternIndex, int intensityPerMille) {
   if (auto ok = s.controller->selectPattern(patternIndex); !ok) return fail(ok.error());
-  if (auto ok = s.controller->setProjector(intensityPerMille); !ok) return fail(ok.error());
+  if (auto ok = s.setProjector(intensityPerMille); !ok) return fail(ok.error());
   if (auto ok = waitUntil(nextTrigger_); !ok) return fail(ok.error());
   if (auto ok = lines_->pulseTrigger(wiring_.triggerPulse); !ok) return fail(ok.error().context("the trigger line"));
   const auto triggered = clock().now();
   nextTrigger_ = triggered + Microseconds(std::int64_t(std::ceil(1e6 / s.head->camera.fps)));
   auto frame = awaitFrame(s, triggered, triggered + configuration().frameTimeout);
-  (void)s.controller->setProjector(0);
+  (void)s.setProjector(0);
   return frame;
 }
 

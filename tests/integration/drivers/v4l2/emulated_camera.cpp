@@ -135,6 +135,11 @@ void EmulatedCamera::setFrameSource(FrameSource source) {
   source_ = std::move(source);
 }
 
+void EmulatedCamera::connectTrigger(TriggerEdges edges) {
+  std::lock_guard lock(mutex_);
+  triggerEdges_ = std::move(edges);
+}
+
 void EmulatedCamera::queueFrames(std::vector<GrayImage> frames) {
   std::lock_guard lock(mutex_);
   for (auto& frame : frames) queued_.push_back(std::move(frame));
@@ -196,6 +201,13 @@ int EmulatedCamera::onIoctl(UMockdevIoctlBase*, UMockdevIoctlClient* client, voi
   return TRUE;
 }
 
+bool EmulatedCamera::triggered() const {
+  if (!triggerEdges_) return true;
+  const auto mode = std::ranges::find(controls_, kTriggerModeId, &Control::id);
+  if (mode == controls_.end() || mode->value == 0) return true;
+  return triggerEdges_() - edgesAtStreamOn_ > sequence_;
+}
+
 std::optional<GrayImage> EmulatedCamera::nextFrame() {
   if (!queued_.empty()) {
     GrayImage frame = std::move(queued_.front());
@@ -231,7 +243,7 @@ int EmulatedCamera::dequeue(void* argument) {
     return EIO;
   }
   const Microseconds now = monotonicNow();
-  if (stopped_ || queue_.empty() || now < nextDue_) return EAGAIN;
+  if (stopped_ || queue_.empty() || now < nextDue_ || !triggered()) return EAGAIN;
   auto frame = nextFrame();
   if (!frame) return EAGAIN;
   const std::uint32_t index = queue_.front();
@@ -367,7 +379,10 @@ int EmulatedCamera::answer(unsigned long request, void* argument) {
       return dequeue(argument);
     case VIDIOC_STREAMON:
       if (buffers_.empty()) return EINVAL;
-      if (!streaming_) sequence_ = 0;
+      if (!streaming_) {
+        sequence_ = 0;
+        edgesAtStreamOn_ = triggerEdges_ ? triggerEdges_() : 0;
+      }
       streaming_ = true;
       return 0;
     case VIDIOC_STREAMOFF:

@@ -66,6 +66,11 @@ class EmulatedCamera {
   const EmulatedCameraSpec& spec() const { return spec_; }
 
   void setFrameSource(FrameSource source);
+  // Wires the camera's trigger input: `edges` counts the trigger edges so far. In external
+  // trigger mode (Trigger Mode at 1) the camera then exposes once per edge after STREAMON, and
+  // DQBUF answers EAGAIN until an edge has come for the next frame.
+  using TriggerEdges = std::function<std::uint32_t()>;
+  void connectTrigger(TriggerEdges edges);
   void queueFrames(std::vector<GrayImage> frames);
 
   // Fault switches.
@@ -88,6 +93,7 @@ class EmulatedCamera {
   int dequeue(void* argument);
   int requestBuffers(void* argument);
   std::optional<GrayImage> nextFrame();
+  bool triggered() const;  // whether the next frame's trigger edge has come (under mutex_)
 
   UMockdevTestbed* testbed_;
   EmulatedCameraSpec spec_;
@@ -97,6 +103,8 @@ class EmulatedCamera {
 
   mutable std::mutex mutex_;
   FrameSource source_;
+  TriggerEdges triggerEdges_;
+  std::uint32_t edgesAtStreamOn_ = 0;
   std::deque<GrayImage> queued_;
   bool stopped_ = false;
   int eioLeft_ = 0;

@@ -7,7 +7,7 @@
 // then for each pattern of the set, SELECT_PATTERN on every head, one trigger pulse, and one
 // frame from each camera; at the end, or on any failure, every projector off. The safety lines
 // are watched throughout, in waits of at most kSafetyPoll: an interlock or emergency stop that
-// opens turns every projector off and ends the capture, well within 50 ms.
+// opens turns every lit projector off and ends the capture, well within 50 ms.
 
 #include <atomic>
 #include <memory>
@@ -78,7 +78,8 @@ class HardwareRig final : public Rig {
   Status startHead(HeadSlot& slot);
   // Turns the projectors of `slots` off and stops their cameras; returns the first failure.
   Status stopHeads(const std::vector<HeadSlot*>& slots);
-  void allProjectorsOff();
+  // Turns off every projector this rig lit, or every one.
+  void projectorsOff(bool litOnly);
   // Collects the lines' events, waiting up to `timeout` for the first; an opened safety line
   // turns every projector off and is returned as an Interlock error.
   Status watchSafety(Microseconds timeout);
