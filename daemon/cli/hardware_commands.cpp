@@ -11,6 +11,7 @@ int runDevices(const DevicesArguments& args) {
   const DeviceReport report = listDevices(*wiring);
   std::printf("station wiring %s (rig %s, %zu heads)\n", args.wiring.c_str(), wiring->rig.name.c_str(), wiring->heads.size());
   std::printf("%-11s %-40s %-11s %s\n", "KIND", "DEVICE", "HEAD", "DETAIL");
+  if (report.found.empty()) std::printf("(nothing found)\n");
   for (const auto& item : report.found)
     std::printf("%-11s %-40s %-11s %s\n", item.kind.c_str(), item.name.c_str(), item.headId.empty() ? "-" : item.headId.c_str(),
                 item.detail.c_str());
@@ -34,12 +35,12 @@ int runSelftest(const SelftestArguments& args) {
   if (auto ok = rig->configure(configuration); !ok) return reportError("selftest", ok.error().message);
   auto results = rig->selfTest();
   if (!results) return reportError("selftest", results.error().message);
-  std::printf("%-11s %-6s %-7s %-6s %-6s %s\n", "HEAD", "RESULT", "TEMP", "DARK", "LIT", "IDENTITY / PROBLEMS");
+  std::printf("%-11s %-6s %-7s %-6s %-6s %-6s %s\n", "HEAD", "RESULT", "TEMP", "DARK", "LIT", "GAIN", "IDENTITY / PROBLEMS");
   int failed = 0;
   for (const HeadSelfTest& t : *results) {
     failed += t.passed ? 0 : 1;
-    std::printf("%-11s %-6s %5.1f C %6.1f %6.1f %s\n", t.headId.c_str(), t.passed ? "ok" : "FAILED", t.temperatureC, t.darkMean,
-                t.litMean, t.identity.c_str());
+    std::printf("%-11s %-6s %5.1f C %6.1f %6.1f %6.0f %s\n", t.headId.c_str(), t.passed ? "ok" : "FAILED", t.temperatureC,
+                t.darkMean, t.litMean, t.litGain, t.identity.c_str());
     for (const auto& problem : t.problems) std::printf("%-11s   %s\n", "", problem.c_str());
   }
   std::printf("%zu of %zu heads passed\n", results->size() - std::size_t(failed), results->size());

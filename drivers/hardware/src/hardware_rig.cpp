@@ -29,6 +29,16 @@ double meanGrey(const GrayImage& image) {
   return double(std::accumulate(image.pixels.begin(), image.pixels.end(), std::uint64_t{0})) / double(image.pixels.size());
 }
 
+// The gain, lit over dark, that the brightest twentieth of the pixels reach.
+double brightestGain(const GrayImage& dark, const GrayImage& lit) {
+  if (dark.pixels.size() != lit.pixels.size() || lit.pixels.empty()) return 0;
+  std::vector<int> gains(lit.pixels.size());
+  for (std::size_t i = 0; i < gains.size(); ++i) gains[i] = int(lit.pixels[i]) - int(dark.pixels[i]);
+  const auto twentieth = gains.begin() + std::ptrdiff_t(gains.size() * 19 / 20);
+  std::nth_element(gains.begin(), twentieth, gains.end());
+  return *twentieth;
+}
+
 std::size_t patternIndexOf(const PatternSet& set, PatternKind kind) {
   const auto frames = set.frames();
   return std::size_t(std::ranges::find(frames, kind, &PatternFrame::kind) - frames.begin());
@@ -287,7 +297,8 @@ Status HardwareRig::startHead(HeadSlot& s) {
 Status HardwareRig::stopHeads(const std::vector<HeadSlot*>& slots) {
   Status first;
   for (HeadSlot* s : slots) {
-    if (s->controller->connected()) {
+    // One the safety path has already turned off is not held up with a second request.
+    if (s->lit && s->controller->connected()) {
       if (auto ok = s->setProjector(0); !ok && first) first = fail(ok.error().context(describe(*s)));
     }
     std::lock_guard lock(s->mutex);
@@ -467,10 +478,13 @@ Result<std::vector<HeadSelfTest>> HardwareRig::selfTest() {
       } else {
         t.darkMean = meanGrey(dark->image);
         t.litMean = meanGrey(lit->image);
-        char text[160];
-        if (t.litMean - t.darkMean < kSelfTestContrast) {
-          std::snprintf(text, sizeof text, "a lit frame (mean %.0f) is hardly brighter than a dark one (%.0f): is the projector lit, the lens clear?",
-                        t.litMean, t.darkMean);
+        t.litGain = brightestGain(dark->image, lit->image);
+        if (t.litGain < kSelfTestContrast) {
+          char text[200];
+          std::snprintf(text, sizeof text,
+                        "lit, its brightest pixels gain only %.0f grey levels over dark (at least %.0f): is the projector lit, "
+                        "the lens clear, something in view?",
+                        t.litGain, kSelfTestContrast);
           t.problems.emplace_back(text);
         }
       }

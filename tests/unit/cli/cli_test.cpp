@@ -184,6 +184,9 @@ TEST_F(Cli, EachBadInputGetsAOneLineReason) {
       {"unknown rig backend", "capture --rig usb:0 --out " + out, "capture", "unknown backend"},
       {"bad fault", "capture --rig 'sim:" + synthesised_.string() + "?explode=1' --out " + out, "capture", "explode"},
       {"missing recording", "capture --rig sim:/nonexistent --out " + out, "capture", "/nonexistent"},
+      {"hardware wiring that is no TOML", "capture --rig hardware:" + body + " --out " + out, "capture", "body.obj"},
+      {"devices of no wiring", "devices /nonexistent/station.toml", "devices", "/nonexistent/station.toml"},
+      {"selftest of a rig file given as wiring", "selftest " + rig, "selftest", "unknown key"},
       {"not a recording", "inspect " + root_.string(), "inspect", "manifest.json"},
       {"process of no recording", "process /nonexistent --out " + out, "process", "/nonexistent"},
       {"process into an existing folder", "process " + synthesised_.string() + " --out " + synthesised_.string(), "process",
@@ -194,6 +197,15 @@ TEST_F(Cli, EachBadInputGetsAOneLineReason) {
     expectOneLineFailure(run(c.arguments), c.command, c.needle);
   }
   EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Cli, DevicesSaysWhatTheWiringNamesThatIsNotThere) {
+  // No camera, controller or GPIO board is plugged into the machine the tests run on.
+  const CommandResult r = run("devices " + (kSource / "config/stations/tc2-12-test.toml").string());
+  EXPECT_EQ(r.exitCode, 1) << r.output;
+  EXPECT_NE(r.output.find("station wiring"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("head front-low: camera TC2-C01 is not plugged in"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("GPIO"), std::string::npos) << r.output;
 }
 
 TEST_F(Cli, BodyFromAMeshWritesItsThreeDocuments) {

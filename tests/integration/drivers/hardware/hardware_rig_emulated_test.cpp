@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <set>
 #include <thread>
 
 #include "emulated_booth.hpp"
 #include "scanstation/body/semantic_body.hpp"
 #include "scanstation/body/surface_sections.hpp"
+#include "scanstation/drivers/hardware/system_devices.hpp"
 #include "scanstation/fusion/scan_processor.hpp"
 #include "scanstation/pipeline/capture.hpp"
 #include "scanstation/pipeline/rig_address.hpp"
@@ -151,6 +153,55 @@ TEST_F(HardwareRigEmulatedTest, AnInterlockOpenedMidCaptureHasEveryLitProjectorO
   EXPECT_LE(returned - *opened, kSafetyBudget);
   EXPECT_TRUE(booth_->board().history(wiring_.lines.lampFault).back().high);
   EXPECT_TRUE(rig_->interlockOpen());
+}
+
+TEST_F(HardwareRigEmulatedTest, DevicesMapsEveryCameraControllerAndLineToItsHead) {
+  ASSERT_TRUE(booth_->board().hold(wiring_.lines.lampFault, "lamp-tester"));
+  const DeviceReport report = listDevices(wiring_);
+  EXPECT_TRUE(report.missing.empty()) << report.missing.front();
+  for (const char* kind : {"camera", "controller"}) {
+    std::set<std::string> heads;
+    for (const auto& item : report.found)
+      if (item.kind == kind) heads.insert(item.headId);
+    EXPECT_EQ(heads.size(), wiring_.rig.heads.size()) << kind;
+    EXPECT_FALSE(heads.contains("")) << "a " << kind << " that belongs to no head";
+  }
+  const auto lamp = std::ranges::find(report.found, "gpiochip0/" + wiring_.lines.lampFault, &DeviceReport::Item::name);
+  ASSERT_NE(lamp, report.found.end());
+  EXPECT_NE(lamp->detail.find("held by lamp-tester"), std::string::npos) << lamp->detail;
+  const auto controller = std::ranges::find(report.found, wiring_.rig.heads[0].serial, &DeviceReport::Item::name);
+  ASSERT_NE(controller, report.found.end());
+  EXPECT_NE(controller->detail.find("256x192, 18 patterns"), std::string::npos) << controller->detail;
+}
+
+TEST_F(HardwareRigEmulatedTest, SelfTestPassesEveryHeadAndNamesAControllerFault) {
+  rig_.reset();  // this test opens the hardware rig itself, to call its self test
+  const auto clock = std::make_shared<SteadyClock>();
+  auto rig = HardwareRig::create(wiring_, systemHardwareDevices(clock), clock);
+  ASSERT_TRUE(rig->open());
+  RigConfiguration configuration;
+  configuration.frameTimeout = 2s;
+  ASSERT_TRUE(rig->configure(configuration));
+  const std::string hot = wiring_.rig.heads[4].id;
+  booth_->controller(hot).setTemperature(72.25);
+  booth_->controller(hot).setFaults(0x0001);
+  auto results = rig->selfTest();
+  ASSERT_TRUE(results) << results.error().message;
+  ASSERT_EQ(results->size(), wiring_.rig.heads.size());
+  for (const HeadSelfTest& t : *results) {
+    EXPECT_EQ(t.darkMean, 0) << t.headId << ": the camera sees its projector off";
+    EXPECT_GT(t.litMean, t.darkMean) << t.headId;
+    EXPECT_GE(t.litGain, HardwareRig::kSelfTestContrast) << t.headId;
+    if (t.headId == hot) {
+      EXPECT_FALSE(t.passed);
+      EXPECT_DOUBLE_EQ(t.temperatureC, 72.25);
+      ASSERT_EQ(t.problems.size(), 1u);
+      EXPECT_EQ(t.problems[0], "controller reports: over temperature");
+    } else {
+      EXPECT_TRUE(t.passed) << t.headId << ": " << (t.problems.empty() ? "" : t.problems[0]);
+    }
+  }
+  for (const Head& head : wiring_.rig.heads) EXPECT_EQ(booth_->controller(head.id).projector().intensityPerMille, 0) << head.id;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <linux/videodev2.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -178,6 +179,29 @@ TEST_F(V4l2EmulatedTest, ACameraThatStopsDeliveringTimesOut) {
   EXPECT_GE(monotonicNow() - begin, Microseconds(50'000));
   EXPECT_NE(frame.error().message.find("/dev/video0"), std::string::npos) << frame.error().message;
   emulated.stopDelivering(false);
+  EXPECT_TRUE(camera->waitFrame(kWait));
+}
+
+TEST_F(V4l2EmulatedTest, InExternalTriggerModeEachFrameWaitsForItsEdge) {
+  auto& emulated = attach({});
+  emulated.setFrameSource([](std::uint32_t sequence) { return sequencePattern(64, 48, sequence); });
+  std::atomic<std::uint32_t> edges{5};  // edges before the stream began do not count
+  emulated.connectTrigger([&] { return edges.load(); });
+  auto camera = open(emulated.nodePath());
+  ASSERT_TRUE(camera);
+  ASSERT_TRUE(camera->start(settings(64, 48)));
+  EXPECT_EQ(camera->waitFrame(Microseconds(20'000)).error().code, ErrorCode::Timeout);
+  edges = 7;
+  for (std::uint32_t sequence = 0; sequence < 2; ++sequence) {
+    auto frame = camera->waitFrame(kWait);
+    ASSERT_TRUE(frame) << frame.error().message;
+    EXPECT_EQ(frame->sequence, sequence);
+  }
+  EXPECT_EQ(camera->waitFrame(Microseconds(20'000)).error().code, ErrorCode::Timeout);
+  // Free-running, it does not wait for the line.
+  auto freeRunning = settings(64, 48);
+  freeRunning.externalTrigger = false;
+  ASSERT_TRUE(camera->start(freeRunning));
   EXPECT_TRUE(camera->waitFrame(kWait));
 }
 

@@ -340,10 +340,11 @@ TEST_F(HardwareRigTest, SelfTestPassesGoodHeadsAndNamesAProjectorThatDoesNotLigh
     if (t.headId == "left-mid") {
       EXPECT_FALSE(t.passed);
       ASSERT_EQ(t.problems.size(), 1u);
-      EXPECT_NE(t.problems[0].find("hardly brighter"), std::string::npos) << t.problems[0];
+      EXPECT_NE(t.problems[0].find("gain only 0 grey levels"), std::string::npos) << t.problems[0];
     } else {
       EXPECT_TRUE(t.passed) << t.headId << ": " << (t.problems.empty() ? "" : t.problems[0]);
       EXPECT_EQ(t.litMean, FakeBooth::greyOf(0, 1000));
+      EXPECT_EQ(t.litGain, FakeBooth::greyOf(0, 1000) - FakeBooth::greyOf(1, 0));
       EXPECT_EQ(t.temperatureC, 41.5);
       EXPECT_EQ(t.identity, "firmware 1.3, 256x192, 18 patterns");
     }

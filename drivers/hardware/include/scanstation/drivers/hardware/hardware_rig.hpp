@@ -40,6 +40,7 @@ struct HeadSelfTest {
   double temperatureC = 0;
   double darkMean = 0;         // mean grey of a frame with the projector off
   double litMean = 0;          // ... and with it showing white
+  double litGain = 0;          // how much the brightest twentieth of the pixels gained when lit
   std::vector<std::string> problems;
 };
 
@@ -47,7 +48,9 @@ class HardwareRig final : public Rig {
  public:
   // The longest the capture goes without looking at the safety lines.
   static constexpr Microseconds kSafetyPoll{2'000};
-  // A lit frame must be at least this much brighter (mean grey) than a dark one.
+  // The brightest twentieth of a lit frame's pixels must be at least this much brighter than in
+  // a dark one: the subject (or the target the service engineer holds up) fills only part of a
+  // head's view, so the mean would say little.
   static constexpr double kSelfTestContrast = 20;
 
   static std::unique_ptr<HardwareRig> create(StationWiring wiring, std::shared_ptr<HardwareDevices> devices,
