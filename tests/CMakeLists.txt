@@ -11,14 +11,15 @@ function(scanstation_test)
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 30 NO_PRETTY_VALUES)
 endfunction()
 
-# scanstation_umockdev_test(NAME <name> SOURCES ... DEPS ...): a GoogleTest executable against
+# scanstation_umockdev_test(NAME <name> SOURCES ... DEPS ... [SERIAL]): a GoogleTest executable against
 # devices that umockdev emulates (an LD_PRELOAD fake of /dev, /sys and ioctls); its main runs it
 # under umockdev-wrapper. Each case is skipped (exit code 77), never passed, where umockdev is
 # missing; where its headers are missing the test cannot be built, and a stand-in says so.
+# SERIAL: its cases run alone (they measure real-time latencies, which a test beside them skews).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0)
 function(scanstation_umockdev_test)
-  cmake_parse_arguments(T "" "NAME" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "NAME" "SOURCES;DEPS" ${ARGN})
   if(NOT UMOCKDEV_FOUND)
     add_test(NAME ${T_NAME} COMMAND sh -c "echo '${T_NAME}: libumockdev-dev is not installed (scripts/setup.sh installs it)'; exit 77")
     set_tests_properties(${T_NAME} PROPERTIES SKIP_RETURN_CODE 77)
@@ -28,7 +29,7 @@ function(scanstation_umockdev_test)
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} PkgConfig::UMOCKDEV GTest::gtest scanstation_warnings)
   target_compile_definitions(${T_NAME} PRIVATE SCANSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(${T_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 30 NO_PRETTY_VALUES PROPERTIES SKIP_RETURN_CODE 77)
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 30 NO_PRETTY_VALUES PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL ${T_SERIAL})
 endfunction()
 
 add_subdirectory(unit/common)

@@ -339,11 +339,15 @@ Result<CameraFrame> HardwareRig::awaitFrame(HeadSlot& s, Microseconds triggeredA
 
 Status HardwareRig::captureFrames(const std::vector<HeadSlot*>& slots, std::size_t index, const PatternFrame& pattern,
                                   const FrameSink& deliver) {
+  // The lines are looked at before every request too: a request is the longest the loop is
+  // away from them.
   for (HeadSlot* s : slots) {
+    if (auto ok = watchSafety(Microseconds::zero()); !ok) return ok;
     if (auto ok = s->controller->selectPattern(int(index)); !ok) return fail(ok.error().context(describe(*s)));
   }
   // The cameras take a trigger only once per frame period.
   if (auto ok = waitUntil(nextTrigger_); !ok) return ok;
+  if (auto ok = watchSafety(Microseconds::zero()); !ok) return ok;
   for (HeadSlot* s : slots) s->strobeSeen = false;
   if (auto ok = lines_->pulseTrigger(wiring_.triggerPulse); !ok) return fail(ok.error().context("the trigger line"));
   const auto triggered = clock().now();
