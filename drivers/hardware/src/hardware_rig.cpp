@@ -114,7 +114,15 @@ Status HardwareRig::doOpen() {
     slots_.push_back(std::move(slot));
   }
   reopenMissingCameras();
-  for (auto& s : slots_) s->reportedConnected = s->connected();
+  // The rig is opened for each scan: what changed since the last session is reported, so that
+  // whoever shows the heads' state (the daemon's status) sees a head come or go between scans.
+  for (auto& s : slots_) {
+    s->reportedConnected = s->connected();
+    const auto last = lastSession_.find(s->head->id);
+    if (last == lastSession_.end() || last->second == s->reportedConnected) continue;
+    emit({s->reportedConnected ? RigEventKind::HeadReconnected : RigEventKind::HeadDisconnected, clock().now(), s->head->id,
+          describe(*s) + (s->reportedConnected ? ": back" : ": missing")});
+  }
   bus_->setHotplugHandler([this](const HeadControllerBus::Arrival& arrival) { onHotplug(arrival); });
   bus_->setStatusHandler([this](const std::string& serial, const ControllerStatus& status) { onStatus(serial, status); });
   if (auto ok = lines_->setLamp(Lamp::Idle); !ok) return fail(ok.error().context("the GPIO board's lamps"));
@@ -131,6 +139,7 @@ void HardwareRig::reopenMissingCameras() {
       if (s->camera != nullptr) continue;
     }
     auto camera = devices_->openCamera(*s->wiring);
+    const bool opening = state() == State::Closed;  // asked before the slot's lock: Rig's comes first
     bool reconnected = false;
     {
       std::lock_guard lock(s->mutex);
@@ -140,11 +149,11 @@ void HardwareRig::reopenMissingCameras() {
       } else {
         s->cameraProblem = camera.error().message;
       }
-      reconnected = camera && !s->reportedConnected && s->controller != nullptr && s->controller->connected();
-      if (reconnected && state() != State::Closed) s->reportedConnected = true;
+      // While opening, doOpen reports what changed since the last session.
+      reconnected = !opening && camera && !s->reportedConnected && s->controller->connected();
+      if (reconnected) s->reportedConnected = true;
     }
-    if (reconnected && state() != State::Closed)
-      emit({RigEventKind::HeadReconnected, clock().now(), s->head->id, describe(*s) + ": camera back"});
+    if (reconnected) emit({RigEventKind::HeadReconnected, clock().now(), s->head->id, describe(*s) + ": camera back"});
   }
 }
 
@@ -418,6 +427,7 @@ void HardwareRig::doClose() {
     std::lock_guard lock(s->mutex);
     if (s->camera != nullptr) s->camera->stop();
   }
+  for (auto& s : slots_) lastSession_[s->head->id] = s->reportedConnected;
   slots_.clear();
   bus_.reset();
   if (lines_ != nullptr) (void)lines_->setLamp(Lamp::Idle);

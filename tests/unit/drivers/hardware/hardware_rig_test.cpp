@@ -265,6 +265,30 @@ TEST_F(HardwareRigTest, AControllerThatLeavesTheBusIsReportedAndBackWhenItReturn
   EXPECT_EQ(with->headsCaptured, group(2));
 }
 
+TEST_F(HardwareRigTest, AHeadThatCameOrWentBetweenScansIsReportedAtTheNextOpen) {
+  ASSERT_TRUE(rig_->open());
+  rig_->close();
+  const std::string head = "back-mid";
+  {
+    auto lock = booth_->lock();
+    booth_->camera(cameraOf(head)).present = false;
+  }
+  ASSERT_TRUE(rig_->open());
+  ASSERT_EQ(eventsOf(RigEventKind::HeadDisconnected).size(), 1u);
+  EXPECT_EQ(eventsOf(RigEventKind::HeadDisconnected)[0].headId, head);
+  rig_->close();
+  {
+    auto lock = booth_->lock();
+    booth_->camera(cameraOf(head)).present = true;
+  }
+  ASSERT_TRUE(rig_->open());
+  ASSERT_EQ(eventsOf(RigEventKind::HeadReconnected).size(), 1u);
+  EXPECT_EQ(eventsOf(RigEventKind::HeadReconnected)[0].headId, head);
+  rig_->close();
+  ASSERT_TRUE(rig_->open());
+  EXPECT_EQ(eventsOf(RigEventKind::HeadReconnected).size(), 1u) << "nothing changed: nothing to say";
+}
+
 TEST_F(HardwareRigTest, ARefusedPatternFailsTheCaptureNamingTheHead) {
   openAndConfigure();
   const std::string head = group(0)[1];

@@ -10,6 +10,7 @@
 // opens turns every lit projector off and ends the capture, well within 50 ms.
 
 #include <atomic>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -98,6 +99,7 @@ class HardwareRig final : public Rig {
   std::unique_ptr<StationLines> lines_;
   std::unique_ptr<HeadControllerBus> bus_;
   std::vector<std::unique_ptr<HeadSlot>> slots_;
+  std::map<std::string, bool> lastSession_;  // each head's connection when the rig last closed
   Microseconds scanStart_{0};
   Microseconds nextTrigger_{0};
 };
