@@ -21,6 +21,7 @@ int runDevices(const DevicesArguments& args) {
   }
   std::printf("missing (%zu):\n", report.missing.size());
   for (const auto& line : report.missing) std::printf("  %s\n", line.c_str());
+  std::printf("(while scanstationd runs a scan it holds the devices: stop it first for a full list)\n");
   return 1;
 }
 
@@ -30,10 +31,8 @@ int runSelftest(const SelftestArguments& args) {
   const auto clock = std::make_shared<SteadyClock>();
   auto rig = HardwareRig::create(*wiring, systemHardwareDevices(clock), clock);
   if (auto ok = rig->open(); !ok) return reportError("selftest", ok.error().message);
-  RigConfiguration configuration;
-  configuration.frameTimeout = Microseconds(std::int64_t(args.frameTimeoutMs) * 1000);
-  if (auto ok = rig->configure(configuration); !ok) return reportError("selftest", ok.error().message);
-  auto results = rig->selfTest();
+  // Not configured: a controller that does not fit the rig is one head's finding, not the end.
+  auto results = rig->selfTest(Microseconds(std::int64_t(args.frameTimeoutMs) * 1000));
   if (!results) return reportError("selftest", results.error().message);
   std::printf("%-11s %-6s %-7s %-6s %-6s %-6s %s\n", "HEAD", "RESULT", "TEMP", "DARK", "LIT", "GAIN", "IDENTITY / PROBLEMS");
   int failed = 0;

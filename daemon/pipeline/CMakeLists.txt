@@ -3,4 +3,4 @@
 scanstation_module(NAME pipeline
   SOURCES src/rig_address.cpp src/capture.cpp src/processed_scan.cpp
   PUBLIC_DEPS scanstation::drivers scanstation::io scanstation::fusion
-  PRIVATE_DEPS scanstation::replay scanstation::hardware)
+  PRIVATE_DEPS scanstation::recording_rig scanstation::replay scanstation::hardware)

@@ -3,5 +3,5 @@
 # opens, and what `scanstation devices` lists.
 scanstation_module(NAME hardware
   SOURCES src/station_wiring.cpp src/hardware_rig.cpp src/system_devices.cpp
-  PUBLIC_DEPS scanstation::drivers
-  PRIVATE_DEPS scanstation::v4l2 scanstation::usb scanstation::gpio tomlplusplus::tomlplusplus spdlog::spdlog)
+  PUBLIC_DEPS scanstation::drivers scanstation::gpio
+  PRIVATE_DEPS scanstation::v4l2 scanstation::usb tomlplusplus::tomlplusplus spdlog::spdlog)

@@ -1,6 +1,7 @@
 #include "scanstation/pipeline/capture.hpp"
 
 #include "scanstation/common/parallel.hpp"
+#include "scanstation/drivers/recording/recording_frames.hpp"
 
 namespace scanstation {
 
@@ -23,11 +24,7 @@ Result<CaptureSummary> captureGroups(Rig& rig, RecordingWriter& writer, const Ca
       return {};
     });
     if (!report) return fail(report.error().context("group " + std::to_string(group)));
-    auto written = parallelFor(captured.size(), 0, [&](std::size_t i) {
-      const Frame& frame = captured[i];
-      return writer.addFrame({frame.headId, frame.index, frame.exposureUs, frame.timestamp.count()}, frame.image);
-    });
-    if (!written) return fail(written.error());
+    if (auto written = addFrames(writer, captured); !written) return fail(written.error());
     summary.frames += report->frames;
     summary.headsMissing.insert(summary.headsMissing.end(), report->headsMissing.begin(), report->headsMissing.end());
     if (options.onGroupDone) options.onGroupDone(group + 1, definition.schedule.size());
@@ -43,7 +40,7 @@ Result<CaptureSummary> captureRecording(Rig& rig, const std::filesystem::path& o
   if (!writer) return fail(writer.error());
   // Events are recorded with the frames: a field recording keeps what happened during it.
   rig.setEventHandler([&](const RigEvent& event) {
-    writer->addEvent({event.timestamp.count(), std::string(toString(event.kind)), event.headId, event.message});
+    writer->addEvent(toRecordedEvent(event));
     if (options.onEvent) options.onEvent(event);
   });
   auto summary = captureGroups(rig, *writer, options);

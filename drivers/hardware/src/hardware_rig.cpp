@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
 #include <numeric>
 
 #include "scanstation/common/logging.hpp"
@@ -21,6 +20,12 @@ std::shared_ptr<spdlog::logger> log() {
 std::string milliseconds(Microseconds us) {
   char text[32];
   std::snprintf(text, sizeof text, "%.1f ms", double(us.count()) / 1000.0);
+  return text;
+}
+
+std::string celsius(double temperature) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f C", temperature);
   return text;
 }
 
@@ -44,36 +49,33 @@ std::size_t patternIndexOf(const PatternSet& set, PatternKind kind) {
   return std::size_t(std::ranges::find(frames, kind, &PatternFrame::kind) - frames.begin());
 }
 
+bool endsTheRun(const Error& error) { return error.code == ErrorCode::Interlock || error.code == ErrorCode::Aborted; }
+
 }  // namespace
 
-// One head's devices. The camera is touched by the controlling thread only, except for
-// interrupt() (abort, from any thread): `mutex` guards the pointer. The connection state is
-// shared with the controller bus's thread.
+// One head's devices and what the rig last said of it; the controlling thread's alone.
 struct HardwareRig::HeadSlot {
   const Head* head = nullptr;
   const HeadWiring* wiring = nullptr;
   std::shared_ptr<HeadController> controller;
-  std::mutex mutex;
   std::unique_ptr<Camera> camera;
   std::string cameraProblem;
-  bool reportedConnected = false;  // what the last event said (under mutex)
+  bool reportedConnected = false;
   std::uint16_t reportedFaults = 0;
-  bool strobeSeen = false;         // since the last trigger
-  bool lit = false;                // its projector was last turned on (the controlling thread's)
+  bool strobeSeen = false;                    // since the last trigger
+  bool lit = false;                           // its projector was last turned on
+  std::optional<std::uint32_t> lastSequence;  // the camera's last frame in this stream
 
-  // Every request that lights or darkens the projector goes through here, so the safety path
-  // knows which projectors to turn off first.
+  bool connected() const { return camera != nullptr && controller->connected(); }
+
+  // Every request that lights or darkens the projector goes through here, so that the safety
+  // path knows which projectors to turn off first.
   Status setProjector(int intensityPerMille) {
     auto ok = controller->setProjector(intensityPerMille);
     // A request to light that failed may still have lit it (a reply lost on the way).
     if (intensityPerMille > 0) lit = true;
     else if (ok) lit = false;
     return ok;
-  }
-
-  bool connected() {
-    std::lock_guard lock(mutex);
-    return camera != nullptr && controller != nullptr && controller->connected();
   }
 };
 
@@ -91,13 +93,25 @@ HardwareRig::HeadSlot& HardwareRig::slot(std::string_view headId) {
   return **std::ranges::find_if(slots_, [&](const auto& s) { return s->head->id == headId; });
 }
 
+HardwareRig::HeadSlot* HardwareRig::slotOfSerial(const std::string& serial) {
+  const auto it = std::ranges::find_if(slots_, [&](const auto& s) { return s->head->serial == serial; });
+  return it == slots_.end() ? nullptr : it->get();
+}
+
 std::string HardwareRig::describe(const HeadSlot& slot) const {
   return "head " + slot.head->id + " (controller " + slot.head->serial + ", camera " + slot.wiring->camera + ")";
 }
 
-// ---- opening, health and hotplug --------------------------------------------------------
+// ---- opening, closing, health and hotplug ----------------------------------------------------
 
 Status HardwareRig::doOpen() {
+  // Rig::open does not close after a failed open: what was opened is let go here.
+  auto ok = openDevices();
+  if (!ok) doClose();
+  return ok;
+}
+
+Status HardwareRig::openDevices() {
   auto lines = devices_->openLines(wiring_);
   if (!lines) return fail(lines.error().context("the GPIO board (" + wiring_.lines.chip + ")"));
   lines_ = std::move(*lines);
@@ -113,18 +127,22 @@ Status HardwareRig::doOpen() {
     slot->controller = std::move(*controller);
     slots_.push_back(std::move(slot));
   }
+  bus_->setHotplugHandler([this](const HeadControllerBus::Arrival& arrival) {
+    std::lock_guard lock(busEventsMutex_);
+    busEvents_.push_back({arrival.serial, arrival.arrived, std::nullopt});
+  });
+  bus_->setStatusHandler([this](const std::string& serial, const ControllerStatus& status) {
+    std::lock_guard lock(busEventsMutex_);
+    busEvents_.push_back({serial, std::nullopt, status});
+  });
   reopenMissingCameras();
   // The rig is opened for each scan: what changed since the last session is reported, so that
   // whoever shows the heads' state (the daemon's status) sees a head come or go between scans.
   for (auto& s : slots_) {
-    s->reportedConnected = s->connected();
     const auto last = lastSession_.find(s->head->id);
-    if (last == lastSession_.end() || last->second == s->reportedConnected) continue;
-    emit({s->reportedConnected ? RigEventKind::HeadReconnected : RigEventKind::HeadDisconnected, clock().now(), s->head->id,
-          describe(*s) + (s->reportedConnected ? ": back" : ": missing")});
+    s->reportedConnected = last != lastSession_.end() ? last->second : s->connected();
+    reportConnection(*s, s->connected() ? "back" : "missing");
   }
-  bus_->setHotplugHandler([this](const HeadControllerBus::Arrival& arrival) { onHotplug(arrival); });
-  bus_->setStatusHandler([this](const std::string& serial, const ControllerStatus& status) { onStatus(serial, status); });
   if (auto ok = lines_->setLamp(Lamp::Idle); !ok) return fail(ok.error().context("the GPIO board's lamps"));
   auto open = lines_->safetyOpen();
   if (!open) return fail(open.error().context("the GPIO board's safety lines"));
@@ -132,117 +150,130 @@ Status HardwareRig::doOpen() {
   return {};
 }
 
+void HardwareRig::doClose() {
+  if (bus_ != nullptr) {
+    bus_->setHotplugHandler({});
+    bus_->setStatusHandler({});
+  }
+  projectorsOff(false);
+  for (auto& s : slots_) {
+    if (s->camera != nullptr) s->camera->stop();
+    lastSession_[s->head->id] = s->reportedConnected;
+  }
+  bus_.reset();  // joins the bus's thread: no handler runs from here on
+  slots_.clear();
+  {
+    std::lock_guard lock(busEventsMutex_);
+    busEvents_.clear();
+  }
+  if (lines_ != nullptr) (void)lines_->setLamp(Lamp::Idle);
+  lines_.reset();
+}
+
+void HardwareRig::reportConnection(HeadSlot& s, const std::string& why) {
+  const bool connected = s.connected();
+  if (connected == s.reportedConnected) return;
+  s.reportedConnected = connected;
+  emit({connected ? RigEventKind::HeadReconnected : RigEventKind::HeadDisconnected, clock().now(), s.head->id,
+        describe(s) + ": " + why});
+}
+
+void HardwareRig::cameraLost(HeadSlot& s, const Error& error) {
+  s.cameraProblem = error.message;
+  if (s.camera != nullptr) s.camera->stop();
+  s.camera.reset();
+  reportConnection(s, "camera lost: " + error.message);
+}
+
 void HardwareRig::reopenMissingCameras() {
+  const bool opening = state() == State::Closed;  // doOpen reports what changed since the last session
   for (auto& s : slots_) {
-    {
-      std::lock_guard lock(s->mutex);
-      if (s->camera != nullptr) continue;
-    }
+    if (s->camera != nullptr) continue;
     auto camera = devices_->openCamera(*s->wiring);
-    const bool opening = state() == State::Closed;  // asked before the slot's lock: Rig's comes first
-    bool reconnected = false;
-    {
-      std::lock_guard lock(s->mutex);
-      if (camera) {
-        s->camera = std::move(*camera);
-        s->cameraProblem.clear();
-      } else {
-        s->cameraProblem = camera.error().message;
-      }
-      // While opening, doOpen reports what changed since the last session.
-      reconnected = !opening && camera && !s->reportedConnected && s->controller->connected();
-      if (reconnected) s->reportedConnected = true;
+    if (!camera) {
+      s->cameraProblem = camera.error().message;
+      continue;
     }
-    if (reconnected) emit({RigEventKind::HeadReconnected, clock().now(), s->head->id, describe(*s) + ": camera back"});
+    s->camera = std::move(*camera);
+    s->cameraProblem.clear();
+    if (!opening) reportConnection(*s, "camera back");
   }
 }
 
-void HardwareRig::onHotplug(const HeadControllerBus::Arrival& arrival) {
-  for (auto& s : slots_) {
-    if (s->head->serial != arrival.serial) continue;
-    const bool connected = s->connected();
-    {
-      std::lock_guard lock(s->mutex);
-      if (connected == s->reportedConnected) return;
-      s->reportedConnected = connected;
-    }
-    emit({connected ? RigEventKind::HeadReconnected : RigEventKind::HeadDisconnected, clock().now(), s->head->id,
-          describe(*s) + (arrival.arrived ? ": controller back on the USB bus" : ": controller left the USB bus")});
+void HardwareRig::handleBusEvents() {
+  std::vector<BusEvent> events;
+  {
+    std::lock_guard lock(busEventsMutex_);
+    events.swap(busEvents_);
   }
-}
-
-void HardwareRig::onStatus(const std::string& serial, const ControllerStatus& status) {
-  for (auto& s : slots_) {
-    if (s->head->serial != serial) continue;
-    std::uint16_t raised = 0;
-    {
-      std::lock_guard lock(s->mutex);
-      raised = status.faults & ~s->reportedFaults;
-      s->reportedFaults = status.faults;
-    }
-    if (raised == 0) continue;
-    std::string names;
-    for (const auto& name : faultNames(raised)) names += (names.empty() ? "" : ", ") + name;
-    char temperature[32];
-    std::snprintf(temperature, sizeof temperature, ", %.1f C", status.temperatureC);
-    emit({RigEventKind::HeadFault, clock().now(), s->head->id, describe(*s) + ": " + names + temperature});
+  for (const BusEvent& event : events) {
+    HeadSlot* s = slotOfSerial(event.serial);
+    if (s == nullptr) continue;  // a controller the rig does not name
+    if (event.arrived) reportConnection(*s, *event.arrived ? "controller back on the USB bus" : "controller left the USB bus");
+    if (!event.status) continue;
+    const std::uint16_t raised = event.status->faults & ~s->reportedFaults;
+    s->reportedFaults = event.status->faults;
+    if (raised != 0)
+      emit({RigEventKind::HeadFault, clock().now(), s->head->id,
+            describe(*s) + ": " + faultText(raised) + ", " + celsius(event.status->temperatureC)});
   }
 }
 
 Result<std::vector<HeadInfo>> HardwareRig::doHeads() {
+  handleBusEvents();
   reopenMissingCameras();
-  (void)watchSafety(Microseconds::zero());  // brings the interlock's state up to date
+  (void)watchSafety(Microseconds::zero(), false);  // brings the interlock's state up to date
   std::vector<HeadInfo> heads;
   for (auto& s : slots_) {
     HeadInfo info{s->head->id, s->head->serial, s->connected(), ""};
     if (!s->controller->connected()) {
       info.status = "projector controller " + s->head->serial + " is not on the USB bus";
-    } else if (!info.connected) {
-      std::lock_guard lock(s->mutex);
-      info.status = "camera " + s->wiring->camera + ": " + s->cameraProblem;
+    } else if (s->camera == nullptr) {
+      info.status = s->cameraProblem;
     } else if (auto status = s->controller->status(); !status) {
       info.status = status.error().message;
     } else {
-      char text[64];
-      std::snprintf(text, sizeof text, "%.1f C", status->temperatureC);
-      std::string faults;
-      for (const auto& name : faultNames(status->faults)) faults += (faults.empty() ? "" : ", ") + name;
-      info.status = faults.empty() ? std::string("ok, ") + text : faults + ", " + text;
+      const std::string faults = faultText(status->faults);
+      info.status = (faults.empty() ? std::string("ok") : faults) + ", " + celsius(status->temperatureC);
     }
     heads.push_back(std::move(info));
   }
   return heads;
 }
 
-// ---- configuration -----------------------------------------------------------------------
+// ---- configuration -------------------------------------------------------------------------
 
-int HardwareRig::exposureOf(const HeadSlot& slot) const {
-  const auto it = configuration().exposureUs.find(slot.head->id);
-  return it != configuration().exposureUs.end() ? it->second : slot.head->camera.exposureUs;
+int HardwareRig::exposureOf(const HeadSlot& slot, const RigConfiguration& configuration) const {
+  const auto it = configuration.exposureUs.find(slot.head->id);
+  return it != configuration.exposureUs.end() ? it->second : slot.head->camera.exposureUs;
+}
+
+Result<ControllerIdentity> HardwareRig::checkIdentity(HeadSlot& s) {
+  auto identity = s.controller->identify();
+  if (!identity) return fail(identity.error().context(describe(s)));
+  const CameraModel& projector = s.head->projector.model;
+  const int patterns = wiring_.rig.patterns.frameCount();
+  if (identity->patternCount < patterns || identity->projectorWidth != projector.width ||
+      identity->projectorHeight != projector.height)
+    return fail(ErrorCode::Device, describe(s) + ": the controller holds " + std::to_string(identity->patternCount) +
+                                       " patterns for a " + std::to_string(identity->projectorWidth) + "x" +
+                                       std::to_string(identity->projectorHeight) + " projector; rig " + wiring_.rig.name +
+                                       " needs " + std::to_string(patterns) + " for " + std::to_string(projector.width) +
+                                       "x" + std::to_string(projector.height));
+  return identity;
 }
 
 Status HardwareRig::doConfigure(const RigConfiguration& configuration) {
   for (auto& s : slots_) {
     if (!s->connected()) continue;
-    auto identity = s->controller->identify();
-    if (!identity) return fail(identity.error().context(describe(*s)));
-    const CameraModel& projector = s->head->projector.model;
-    const int patterns = wiring_.rig.patterns.frameCount();
-    if (identity->patternCount < patterns || identity->projectorWidth != projector.width ||
-        identity->projectorHeight != projector.height)
-      return fail(ErrorCode::Device, describe(*s) + ": the controller holds " + std::to_string(identity->patternCount) +
-                                         " patterns for a " + std::to_string(identity->projectorWidth) + "x" +
-                                         std::to_string(identity->projectorHeight) + " projector; rig " + wiring_.rig.name +
-                                         " needs " + std::to_string(patterns) + " for " + std::to_string(projector.width) +
-                                         "x" + std::to_string(projector.height));
-    const auto it = configuration.exposureUs.find(s->head->id);
-    const int exposure = it != configuration.exposureUs.end() ? it->second : s->head->camera.exposureUs;
-    if (auto ok = s->controller->setExposureSync(exposure, wiring_.strobeDelayUs); !ok) return fail(ok.error().context(describe(*s)));
+    if (auto ok = checkIdentity(*s); !ok) return fail(ok.error());
+    if (auto ok = s->controller->setExposureSync(exposureOf(*s, configuration), wiring_.strobeDelayUs); !ok)
+      return fail(ok.error().context(describe(*s)));
   }
   return {};
 }
 
-// ---- safety ------------------------------------------------------------------------------
+// ---- safety --------------------------------------------------------------------------------
 
 void HardwareRig::projectorsOff(bool litOnly) {
   for (auto& s : slots_) {
@@ -252,7 +283,8 @@ void HardwareRig::projectorsOff(bool litOnly) {
   }
 }
 
-Status HardwareRig::watchSafety(Microseconds timeout) {
+Status HardwareRig::watchSafety(Microseconds timeout, bool failOnOpening) {
+  handleBusEvents();
   auto events = lines_->events(timeout);
   if (!events) return fail(events.error().context("the GPIO board"));
   std::string opened;
@@ -265,19 +297,31 @@ Status HardwareRig::watchSafety(Microseconds timeout) {
       case LineEvent::Kind::SafetyOpened: {
         // Only the lit ones, so that the time is theirs; close() tells every one.
         projectorsOff(true);
-        opened = event.line + " opened: every lit projector off " + milliseconds(clock().now() - event.timestamp) +
-                 " after the edge";
+        const bool allOff = std::ranges::none_of(slots_, [](const auto& s) { return s->lit; });
+        opened = event.line + " opened: " + (allOff ? "every lit projector off " : "projectors turned off (not every one answered) ") +
+                 milliseconds(clock().now() - event.timestamp) + " after the edge";
         log()->warn("{}", opened);
-        emit({RigEventKind::InterlockOpened, clock().now(), "", opened});
+        emit({RigEventKind::InterlockOpened, event.timestamp, "", opened});
         break;
       }
-      case LineEvent::Kind::SafetyClosed:
-        emit({RigEventKind::InterlockClosed, clock().now(), "", event.line + " closed"});
+      case LineEvent::Kind::SafetyClosed: {
+        // The door shut with the emergency stop still pressed is not closed.
+        auto open = lines_->safetyOpen();
+        if (open && !*open) emit({RigEventKind::InterlockClosed, event.timestamp, "", event.line + " closed"});
         break;
+      }
     }
   }
-  if (!opened.empty()) return fail(ErrorCode::Interlock, opened + "; capture stopped");
+  if (!opened.empty() && failOnOpening) return fail(ErrorCode::Interlock, opened + "; capture stopped");
   return {};
+}
+
+Status HardwareRig::checkSafetyClosed(std::string_view what) {
+  auto open = lines_->safetyOpen();
+  if (!open) return fail(open.error().context("the GPIO board's safety lines"));
+  if (!*open) return {};
+  if (!interlockOpen()) emit({RigEventKind::InterlockOpened, clock().now(), "", "the door interlock or the emergency stop is open"});
+  return fail(ErrorCode::Interlock, std::string(what) + ": the door interlock or the emergency stop is open: close it first");
 }
 
 Status HardwareRig::waitUntil(Microseconds deadline) {
@@ -288,18 +332,19 @@ Status HardwareRig::waitUntil(Microseconds deadline) {
   return {};
 }
 
-// ---- capture -----------------------------------------------------------------------------
+// ---- capture -------------------------------------------------------------------------------
 
-Status HardwareRig::startHead(HeadSlot& s) {
+Status HardwareRig::startCamera(HeadSlot& s) {
   CameraSettings settings;
   settings.width = s.head->camera.model.width;
   settings.height = s.head->camera.model.height;
-  settings.exposureUs = exposureOf(s);
+  settings.exposureUs = exposureOf(s, configuration());
   settings.gain = wiring_.cameraGain;
-  if (auto ok = s.camera->start(settings); !ok) return fail(ok.error().context(describe(s)));
-  if (auto ok = s.controller->setExposureSync(settings.exposureUs, wiring_.strobeDelayUs); !ok)
+  s.lastSequence.reset();
+  if (auto ok = s.camera->start(settings); !ok) {
+    if (ok.error().code == ErrorCode::Disconnected) cameraLost(s, ok.error());
     return fail(ok.error().context(describe(s)));
-  if (auto ok = s.setProjector(wiring_.projectorPerMille); !ok) return fail(ok.error().context(describe(s)));
+  }
   return {};
 }
 
@@ -310,7 +355,6 @@ Status HardwareRig::stopHeads(const std::vector<HeadSlot*>& slots) {
     if (s->lit && s->controller->connected()) {
       if (auto ok = s->setProjector(0); !ok && first) first = fail(ok.error().context(describe(*s)));
     }
-    std::lock_guard lock(s->mutex);
     if (s->camera != nullptr) s->camera->stop();
   }
   return first;
@@ -331,18 +375,27 @@ Result<CameraFrame> HardwareRig::awaitFrame(HeadSlot& s, Microseconds triggeredA
       return fail(ErrorCode::Timeout, describe(s) + ": " + why);
     }
     auto frame = s.camera->waitFrame(std::min(kSafetyPoll, deadline - now));
-    if (frame) return frame;
-    if (frame.error().code == ErrorCode::Timeout) continue;
-    if (frame.error().code == ErrorCode::Disconnected) {
-      {
-        std::lock_guard lock(s.mutex);
-        s.cameraProblem = frame.error().message;
-        s.camera.reset();
-        s.reportedConnected = false;
-      }
-      emit({RigEventKind::HeadDisconnected, clock().now(), s.head->id, describe(s) + ": camera unplugged"});
+    if (!frame) {
+      if (frame.error().code == ErrorCode::Timeout) continue;
+      if (frame.error().code == ErrorCode::Disconnected) cameraLost(s, frame.error());
+      return fail(frame.error().context(describe(s)));
     }
-    return fail(frame.error().context(describe(s)));
+    // A frame stamped, on the rig's clock, before this trigger was exposed by no trigger of
+    // ours (one left from starting the stream, or a glitch on the line): it is not this
+    // pattern's. A driver stamping on another clock is not judged by its stamps.
+    const bool onOurClock = frame->timestamp >= scanStart_ && frame->timestamp <= clock().now();
+    if (onOurClock && frame->timestamp < triggeredAt) {
+      log()->warn("{}: dropped a frame exposed before its trigger", describe(s));
+      continue;
+    }
+    // One frame per trigger: a gap in the driver's count is a frame lost, after which frames and
+    // patterns would be out of step.
+    if (s.lastSequence && frame->sequence != *s.lastSequence + 1)
+      return fail(ErrorCode::Corrupt, describe(s) + ": the camera lost a frame (its frame " + std::to_string(frame->sequence) +
+                                          " came after " + std::to_string(*s.lastSequence) + ")");
+    s.lastSequence = frame->sequence;
+    if (!onOurClock) frame->timestamp = clock().now();
+    return frame;
   }
 }
 
@@ -369,11 +422,8 @@ Status HardwareRig::captureFrames(const std::vector<HeadSlot*>& slots, std::size
   for (HeadSlot* s : slots) {
     auto frame = awaitFrame(*s, triggered, deadline);
     if (!frame) return fail(frame.error());
-    // The driver's timestamp where it is on the rig's clock (CLOCK_MONOTONIC); a driver that
-    // stamps on another clock gets the time of arrival instead.
-    const auto now = clock().now();
-    const auto stamp = frame->timestamp >= scanStart_ && frame->timestamp <= now ? frame->timestamp : now;
-    frames.push_back({s->head->id, index, pattern, exposureOf(*s), stamp - scanStart_, std::move(frame->image)});
+    frames.push_back({s->head->id, index, pattern, exposureOf(*s, configuration()), frame->timestamp - scanStart_,
+                      std::move(frame->image)});
   }
   for (Frame& frame : frames) {
     if (auto ok = deliver(std::move(frame)); !ok) return ok;
@@ -385,15 +435,23 @@ Status HardwareRig::doCapture(std::size_t group, const std::vector<std::string>&
   std::vector<HeadSlot*> active;
   for (const auto& id : heads) active.push_back(&slot(id));
   if (group == 0) scanStart_ = clock().now();
-  auto open = lines_->safetyOpen();
-  if (!open) return fail(open.error().context("the GPIO board's safety lines"));
-  if (*open) return fail(ErrorCode::Interlock, "the door interlock or the emergency stop is open: close it first");
+  // Edges from before this capture are reported, not held against it: the lines' level decides.
+  if (auto ok = watchSafety(Microseconds::zero(), false); !ok) return ok;
+  if (auto ok = checkSafetyClosed("capture"); !ok) return ok;
 
   const auto captured = [&]() -> Status {
-    if (auto ok = watchSafety(Microseconds::zero()); !ok) return ok;
     if (auto ok = lines_->setLamp(Lamp::Capturing); !ok) return fail(ok.error().context("the GPIO board's lamps"));
+    // Every camera first (a camera can take a while to start streaming), then the projectors,
+    // the lines looked at before each request.
     for (HeadSlot* s : active) {
-      if (auto ok = startHead(*s); !ok) return ok;
+      if (auto ok = startCamera(*s); !ok) return ok;
+    }
+    for (HeadSlot* s : active) {
+      if (auto ok = watchSafety(Microseconds::zero()); !ok) return ok;
+      if (auto ok = s->controller->setExposureSync(exposureOf(*s, configuration()), wiring_.strobeDelayUs); !ok)
+        return fail(ok.error().context(describe(*s)));
+      if (auto ok = watchSafety(Microseconds::zero()); !ok) return ok;
+      if (auto ok = s->setProjector(wiring_.projectorPerMille); !ok) return fail(ok.error().context(describe(*s)));
     }
     nextTrigger_ = clock().now();
     const auto patterns = wiring_.rig.patterns.frames();
@@ -405,109 +463,102 @@ Status HardwareRig::doCapture(std::size_t group, const std::vector<std::string>&
   // Whatever happened, no projector stays lit.
   auto stopped = stopHeads(active);
   const bool aborted = !captured && captured.error().code == ErrorCode::Aborted;
-  (void)lines_->setLamp(captured && stopped ? Lamp::Idle : aborted ? Lamp::Idle : Lamp::Fault);
+  (void)lines_->setLamp((captured && stopped) || aborted ? Lamp::Idle : Lamp::Fault);
   if (!captured) return captured;
   return stopped;
 }
 
-void HardwareRig::doAbort() {
-  for (auto& s : slots_) {
-    std::lock_guard lock(s->mutex);
-    if (s->camera != nullptr) s->camera->interrupt();
-  }
-}
+// ---- self test -----------------------------------------------------------------------------
 
-void HardwareRig::doClose() {
-  if (bus_ != nullptr) {
-    bus_->setHotplugHandler({});
-    bus_->setStatusHandler({});
-  }
-  projectorsOff(false);
-  for (auto& s : slots_) {
-    std::lock_guard lock(s->mutex);
-    if (s->camera != nullptr) s->camera->stop();
-  }
-  for (auto& s : slots_) lastSession_[s->head->id] = s->reportedConnected;
-  slots_.clear();
-  bus_.reset();
-  if (lines_ != nullptr) (void)lines_->setLamp(Lamp::Idle);
-  lines_.reset();
-}
-
-// ---- self test ---------------------------------------------------------------------------
-
-Result<CameraFrame> HardwareRig::selfTestFrame(HeadSlot& s, int patternIndex, int intensityPerMille) {
-  if (auto ok = s.controller->selectPattern(patternIndex); !ok) return fail(ok.error());
-  if (auto ok = s.setProjector(intensityPerMille); !ok) return fail(ok.error());
+Result<CameraFrame> HardwareRig::selfTestFrame(HeadSlot& s, int patternIndex, int intensityPerMille, Microseconds frameTimeout) {
+  if (auto ok = s.controller->selectPattern(patternIndex); !ok) return fail(ok.error().context(describe(s)));
+  if (auto ok = watchSafety(Microseconds::zero()); !ok) return fail(ok.error());
+  if (auto ok = s.setProjector(intensityPerMille); !ok) return fail(ok.error().context(describe(s)));
   if (auto ok = waitUntil(nextTrigger_); !ok) return fail(ok.error());
   if (auto ok = lines_->pulseTrigger(wiring_.triggerPulse); !ok) return fail(ok.error().context("the trigger line"));
   const auto triggered = clock().now();
   nextTrigger_ = triggered + Microseconds(std::int64_t(std::ceil(1e6 / s.head->camera.fps)));
-  auto frame = awaitFrame(s, triggered, triggered + configuration().frameTimeout);
-  (void)s.setProjector(0);
+  auto frame = awaitFrame(s, triggered, triggered + frameTimeout);
+  if (auto ok = s.setProjector(0); !ok && frame) return fail(ok.error().context(describe(s)));
   return frame;
 }
 
-Result<std::vector<HeadSelfTest>> HardwareRig::selfTest() {
+Result<HeadSelfTest> HardwareRig::selfTestHead(HeadSlot& s, Microseconds frameTimeout) {
+  HeadSelfTest t;
+  t.headId = s.head->id;
+  // A problem of the head's is a finding; an opened safety line or an abort ends the test.
+  const auto finding = [&](const Error& error) -> Status {
+    if (endsTheRun(error)) return fail(error);
+    t.problems.push_back(error.message);
+    return {};
+  };
+  if (auto identity = checkIdentity(s); !identity) {
+    if (auto ok = finding(identity.error()); !ok) return fail(ok.error());
+  } else {
+    t.identity = scanstation::describe(*identity);
+  }
+  if (auto status = s.controller->status(); !status) {
+    if (auto ok = finding(status.error()); !ok) return fail(ok.error());
+  } else {
+    t.temperatureC = status->temperatureC;
+    for (const auto& name : faultNames(status->faults)) t.problems.push_back("controller reports: " + name);
+  }
+  if (auto ok = checkSafetyClosed("self test"); !ok) return fail(ok.error());
+  if (auto ok = startCamera(s); !ok) {
+    if (auto found = finding(ok.error()); !found) return fail(found.error());
+    return t;
+  }
+  const auto result = [&]() -> Status {
+    auto dark = selfTestFrame(s, int(patternIndexOf(wiring_.rig.patterns, PatternKind::Black)), 0, frameTimeout);
+    if (!dark) return finding(dark.error());
+    auto lit = selfTestFrame(s, int(patternIndexOf(wiring_.rig.patterns, PatternKind::White)), wiring_.projectorPerMille,
+                             frameTimeout);
+    if (!lit) return finding(lit.error());
+    t.darkMean = meanGrey(dark->image);
+    t.litMean = meanGrey(lit->image);
+    t.litGain = brightestGain(dark->image, lit->image);
+    if (t.litGain < kSelfTestContrast) {
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "lit, its brightest pixels gain only %.0f grey levels over dark (at least %.0f): is the projector lit, "
+                    "the lens clear, something in view?",
+                    t.litGain, kSelfTestContrast);
+      t.problems.emplace_back(text);
+    }
+    return {};
+  }();
+  (void)stopHeads({&s});
+  if (!result) return fail(result.error());
+  t.passed = t.problems.empty();
+  return t;
+}
+
+Result<std::vector<HeadSelfTest>> HardwareRig::selfTest(Microseconds frameTimeout) {
   if (state() != State::Open && state() != State::Configured)
     return fail(ErrorCode::InvalidState, "self test: the rig must be open, and not capturing");
-  auto open = lines_->safetyOpen();
-  if (!open) return fail(open.error().context("the GPIO board's safety lines"));
-  if (*open) return fail(ErrorCode::Interlock, "self test: the door interlock or the emergency stop is open: close it first");
-  const std::size_t white = patternIndexOf(wiring_.rig.patterns, PatternKind::White);
-  const std::size_t black = patternIndexOf(wiring_.rig.patterns, PatternKind::Black);
-  std::vector<HeadSelfTest> results;
-  nextTrigger_ = clock().now();
   auto heads = doHeads();
   if (!heads) return fail(heads.error());
+  if (auto ok = checkSafetyClosed("self test"); !ok) return fail(ok.error());
+  (void)lines_->setLamp(Lamp::Capturing);
+  std::vector<HeadSelfTest> results;
+  nextTrigger_ = clock().now();
+  scanStart_ = clock().now();
   for (auto& s : slots_) {
-    HeadSelfTest t;
-    t.headId = s->head->id;
-    const auto problem = [&](const Error& error) { t.problems.push_back(error.message); };
     if (!s->connected()) {
+      HeadSelfTest t;
+      t.headId = s->head->id;
       t.problems.push_back(std::ranges::find(*heads, s->head->id, &HeadInfo::id)->status);
       results.push_back(std::move(t));
       continue;
     }
-    if (auto identity = s->controller->identify(); !identity) {
-      problem(identity.error());
-    } else {
-      t.identity = "firmware " + std::to_string(identity->firmwareMajor) + "." + std::to_string(identity->firmwareMinor) + ", " +
-                   std::to_string(identity->projectorWidth) + "x" + std::to_string(identity->projectorHeight) + ", " +
-                   std::to_string(identity->patternCount) + " patterns";
+    auto t = selfTestHead(*s, frameTimeout);
+    if (!t) {
+      (void)lines_->setLamp(Lamp::Fault);
+      return fail(t.error().context("self test of " + describe(*s)));
     }
-    if (auto status = s->controller->status(); !status) {
-      problem(status.error());
-    } else {
-      t.temperatureC = status->temperatureC;
-      for (const auto& name : faultNames(status->faults)) t.problems.push_back("controller reports: " + name);
-    }
-    if (auto ok = startHead(*s); !ok) {
-      problem(ok.error());
-    } else {
-      auto dark = selfTestFrame(*s, int(black), 0);
-      auto lit = dark ? selfTestFrame(*s, int(white), wiring_.projectorPerMille) : dark;
-      if (!dark || !lit) {
-        problem(!dark ? dark.error() : lit.error());
-      } else {
-        t.darkMean = meanGrey(dark->image);
-        t.litMean = meanGrey(lit->image);
-        t.litGain = brightestGain(dark->image, lit->image);
-        if (t.litGain < kSelfTestContrast) {
-          char text[200];
-          std::snprintf(text, sizeof text,
-                        "lit, its brightest pixels gain only %.0f grey levels over dark (at least %.0f): is the projector lit, "
-                        "the lens clear, something in view?",
-                        t.litGain, kSelfTestContrast);
-          t.problems.emplace_back(text);
-        }
-      }
-    }
-    (void)stopHeads({s.get()});
-    if (auto ok = watchSafety(Microseconds::zero()); !ok) return fail(ok.error());
-    t.passed = t.problems.empty();
-    results.push_back(std::move(t));
+    results.push_back(std::move(*t));
   }
+  (void)lines_->setLamp(std::ranges::all_of(results, &HeadSelfTest::passed) ? Lamp::Idle : Lamp::Fault);
   return results;
 }
 

@@ -85,7 +85,7 @@ Status checkWiring(const StationWiring& wiring, const std::string& source) {
     if (wiring.findHead(head.id) == nullptr) return wrong("heads: head '" + head.id + "' of rig " + wiring.rig.name + " is not wired");
   }
   std::map<std::string, std::string> lines;
-  const GpioWiring& g = wiring.lines;
+  const StationLineNames& g = wiring.lines;
   std::vector<std::pair<std::string, std::string>> named = {
       {"lines.trigger", g.trigger},     {"lines.door_interlock", g.doorInterlock}, {"lines.emergency_stop", g.emergencyStop},
       {"lines.lamp_idle", g.lampIdle},  {"lines.lamp_capturing", g.lampCapturing}, {"lines.lamp_fault", g.lampFault}};
@@ -118,7 +118,7 @@ Result<StationWiring> parseStationWiring(std::string_view text, const fs::path& 
   std::string format, rigFile;
   int version = 0;
   const toml::node* headsNode = nullptr;
-  GpioWiring& g = wiring.lines;
+  StationLineNames& g = wiring.lines;
   const std::map<std::string, WiringReader::KeyReader> lineKeys = {
       {"chip", reader.text(g.chip)},
       {"trigger", reader.text(g.trigger)},
@@ -168,6 +168,8 @@ Result<StationWiring> parseStationWiring(std::string_view text, const fs::path& 
   }
   if (auto ok = checkWiring(wiring, name); !ok) return fail(ok.error());
   std::ranges::sort(wiring.heads, {}, [&](const HeadWiring& h) { return wiring.rig.findHead(h.headId) - wiring.rig.heads.data(); });
+  for (const HeadWiring& head : wiring.heads)
+    if (!head.strobe.empty()) g.strobes[head.headId] = head.strobe;
   return wiring;
 }
 

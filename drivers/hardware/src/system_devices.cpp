@@ -9,27 +9,12 @@
 namespace scanstation {
 namespace {
 
-StationLineNames lineNames(const StationWiring& wiring) {
-  const GpioWiring& g = wiring.lines;
-  StationLineNames names;
-  names.chip = g.chip;
-  names.trigger = g.trigger;
-  names.doorInterlock = g.doorInterlock;
-  names.emergencyStop = g.emergencyStop;
-  names.lampIdle = g.lampIdle;
-  names.lampCapturing = g.lampCapturing;
-  names.lampFault = g.lampFault;
-  for (const HeadWiring& head : wiring.heads)
-    if (!head.strobe.empty()) names.strobes[head.headId] = head.strobe;
-  return names;
-}
-
 class SystemDevices final : public HardwareDevices {
  public:
   explicit SystemDevices(std::shared_ptr<Clock> clock) : clock_(std::move(clock)) {}
 
   Result<std::unique_ptr<StationLines>> openLines(const StationWiring& wiring) override {
-    return openGpioStationLines(lineNames(wiring), clock_);
+    return openGpioStationLines(wiring.lines, clock_);
   }
   Result<std::unique_ptr<HeadControllerBus>> openControllerBus() override { return openUsbHeadControllerBus(); }
   Result<std::unique_ptr<Camera>> openCamera(const HeadWiring& head) override { return openV4l2Camera(head.camera); }
@@ -37,12 +22,6 @@ class SystemDevices final : public HardwareDevices {
  private:
   std::shared_ptr<Clock> clock_;
 };
-
-std::string joined(const std::vector<std::string>& parts, const char* separator) {
-  std::string text;
-  for (const auto& part : parts) text += (text.empty() ? "" : separator) + part;
-  return text;
-}
 
 void listCameras(const StationWiring& wiring, DeviceReport& report) {
   auto cameras = listV4l2Cameras();
@@ -57,10 +36,11 @@ void listCameras(const StationWiring& wiring, DeviceReport& report) {
       return h.camera == id.serial || h.camera == id.path || h.camera == camera.node;
     });
     if (head != wiring.heads.end()) seen.push_back(head->headId);
-    const std::string detail = camera.problem.empty()
-                                   ? id.card + ", " + id.busInfo + ", serial " + (id.serial.empty() ? "none" : id.serial) +
-                                         ", " + joined(camera.formats, " ")
-                                   : camera.problem;
+    std::string detail = camera.problem;
+    if (detail.empty()) {
+      detail = id.card + ", " + id.busInfo + ", serial " + (id.serial.empty() ? "none" : id.serial) + ",";
+      for (const auto& format : camera.formats) detail += " " + format;
+    }
     report.found.push_back({"camera", id.path, detail, head != wiring.heads.end() ? head->headId : ""});
   }
   for (const HeadWiring& head : wiring.heads)
@@ -81,10 +61,7 @@ void listControllers(const StationWiring& wiring, DeviceReport& report) {
     if (head != wiring.rig.heads.end()) {
       auto controller = (*bus)->controller(serial);
       auto identity = controller ? (*controller)->identify() : Result<ControllerIdentity>(fail(controller.error()));
-      detail = identity ? "firmware " + std::to_string(identity->firmwareMajor) + "." + std::to_string(identity->firmwareMinor) +
-                              ", " + std::to_string(identity->projectorWidth) + "x" + std::to_string(identity->projectorHeight) +
-                              ", " + std::to_string(identity->patternCount) + " patterns"
-                        : identity.error().message;
+      detail = identity ? describe(*identity) : identity.error().message;
     }
     report.found.push_back({"controller", serial, detail, head != wiring.rig.heads.end() ? head->id : ""});
   }
@@ -105,7 +82,7 @@ void listLines(const StationWiring& wiring, DeviceReport& report) {
     report.missing.push_back("GPIO: no chip named or labelled '" + wanted + "'");
     return;
   }
-  const StationLineNames names = lineNames(wiring);
+  const StationLineNames& names = wiring.lines;
   std::vector<std::pair<std::string, std::string>> wired = {
       {names.trigger, ""}, {names.doorInterlock, ""}, {names.emergencyStop, ""},
       {names.lampIdle, ""}, {names.lampCapturing, ""}, {names.lampFault, ""}};

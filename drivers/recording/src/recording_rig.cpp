@@ -6,7 +6,7 @@
 #include <ctime>
 
 #include "scanstation/common/logging.hpp"
-#include "scanstation/common/parallel.hpp"
+#include "scanstation/drivers/recording/recording_frames.hpp"
 
 namespace scanstation {
 namespace {
@@ -53,12 +53,13 @@ Status RecordingRig::doOpen() {
   auto writer = RecordingWriter::create(writing_, definition(), "scanstation field recording");
   if (!writer) return fail(writer.error());
   writer_.emplace(std::move(*writer));
-  groupsCaptured_.clear();
-  // What happens in the booth is part of the recording, as the simulated rig replays it.
+  groupsCaptured_ = 0;
+  failed_ = false;
+  // What happened in the booth goes into the manifest with the frames.
   inner_->setEventHandler([this](const RigEvent& event) {
     {
       std::lock_guard lock(mutex_);
-      if (writer_) writer_->addEvent({event.timestamp.count(), std::string(toString(event.kind)), event.headId, event.message});
+      if (writer_) writer_->addEvent(toRecordedEvent(event));
     }
     emit(event);
   });
@@ -76,19 +77,21 @@ Status RecordingRig::doConfigure(const RigConfiguration& configuration) { return
 Status RecordingRig::doCapture(std::size_t group, const std::vector<std::string>&, const FrameSink& deliver) {
   std::vector<Frame> copies;
   auto report = inner_->capture(group, [&](Frame&& frame) -> Status {
-    copies.push_back(frame);
+    if (!failed_) copies.push_back(frame);
     return deliver(std::move(frame));
   });
-  if (!report) return fail(report.error());
-  auto written = parallelFor(copies.size(), 0, [&](std::size_t i) {
-    const Frame& frame = copies[i];
-    return writer_->addFrame({frame.headId, frame.index, frame.exposureUs, frame.timestamp.count()}, frame.image);
-  });
-  if (!written) {
-    log()->warn("field recording {}: {}", writing_.string(), written.error().message);
-    return {};  // the scan itself is fine; only its copy is lost
+  if (!report) {
+    failed_ = true;  // a scan that failed does not replay: it is not kept
+    return fail(report.error());
   }
-  groupsCaptured_.insert(group);
+  if (failed_) return {};
+  if (auto written = addFrames(*writer_, copies); !written) {
+    // The scan itself is fine; only its copy is lost, and no more time is spent on it.
+    log()->error("field recording {} given up: {}", writing_.string(), written.error().message);
+    failed_ = true;
+    return {};
+  }
+  ++groupsCaptured_;
   return {};
 }
 
@@ -100,7 +103,9 @@ void RecordingRig::doClose() {
   inner_->close();
   std::lock_guard lock(mutex_);
   if (!writer_) return;
-  if (groupsCaptured_.size() == definition().schedule.size()) {
+  // A group whose heads were all missing never reaches doCapture; the recording's writer
+  // checks that each head it has is complete.
+  if (!failed_ && groupsCaptured_ > 0) {
     if (auto ok = writer_->finish(); ok) {
       written_.push_back(writing_);
       log()->info("field recording {} written", writing_.string());

@@ -38,8 +38,12 @@ struct ControllerStatus {
   std::uint32_t triggerEdges = 0;
 };
 
-// The person-readable names of the fault bits set in `faults` ("over temperature", ...).
+// The person-readable names of the fault bits set in `faults` ("over temperature", ...), and
+// the same joined into one line ("over temperature, fan stalled"; empty for none).
 std::vector<std::string> faultNames(std::uint16_t faults);
+std::string faultText(std::uint16_t faults);
+// "firmware 1.3, 1024x768, 22 patterns".
+std::string describe(const ControllerIdentity& identity);
 
 class HeadController {
  public:

@@ -185,7 +185,7 @@ TEST_F(HardwareRigEmulatedTest, SelfTestPassesEveryHeadAndNamesAControllerFault)
   const std::string hot = wiring_.rig.heads[4].id;
   booth_->controller(hot).setTemperature(72.25);
   booth_->controller(hot).setFaults(0x0001);
-  auto results = rig->selfTest();
+  auto results = rig->selfTest(2s);
   ASSERT_TRUE(results) << results.error().message;
   ASSERT_EQ(results->size(), wiring_.rig.heads.size());
   for (const HeadSelfTest& t : *results) {

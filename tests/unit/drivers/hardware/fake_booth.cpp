@@ -14,6 +14,10 @@ class FakeBooth::Lines final : public StationLines {
   }
   Status setLamp(Lamp lamp) override {
     auto lock = booth_->lock();
+    if (booth_->failingLampChanges > 0) {
+      --booth_->failingLampChanges;
+      return fail(ErrorCode::Io, "LAMP line: Input/output error");
+    }
     booth_->lamps_.push_back(lamp);
     return {};
   }
@@ -139,7 +143,10 @@ class FakeBooth::Bus final : public HeadControllerBus {
     auto lock = booth_->lock();
     booth_->hotplug_ = std::move(handler);
   }
-  void setStatusHandler(std::function<void(const std::string&, const ControllerStatus&)>) override {}
+  void setStatusHandler(std::function<void(const std::string&, const ControllerStatus&)> handler) override {
+    auto lock = booth_->lock();
+    booth_->status_ = std::move(handler);
+  }
 
  private:
   std::shared_ptr<FakeBooth> booth_;
@@ -159,7 +166,16 @@ class FakeBooth::FakeCamera final : public scanstation::Camera {
     if (!c.present) return fail(ErrorCode::Disconnected, "camera " + name_ + " is gone");
     c.streaming = true;
     c.triggered = 0;
+    c.nextSequence = 0;
     c.pending.clear();
+    if (c.strayFrameOnStart) {
+      const Head& head = *booth_->wiring_.rig.findHead(c.headId);
+      CameraFrame stray;
+      stray.image = GrayImage(head.camera.model.width, head.camera.model.height, 1);
+      stray.sequence = c.nextSequence++;
+      stray.timestamp = booth_->clock_->now();
+      c.pending.emplace_back(stray.timestamp, std::move(stray));
+    }
     return {};
   }
   Result<CameraFrame> waitFrame(Microseconds timeout) override {
@@ -244,6 +260,21 @@ void FakeBooth::plugController(const std::string& serial, bool present) {
   if (handler) handler({serial, present});
 }
 
+void FakeBooth::reportStatus(const std::string& serial) {
+  std::function<void(const std::string&, const ControllerStatus&)> handler;
+  ControllerStatus status;
+  {
+    auto lock = this->lock();
+    const Controller& c = controllers_.at(serial);
+    status.temperatureC = c.temperatureC;
+    status.faults = c.faults;
+    status.intensityPerMille = c.intensity;
+    status.pattern = c.pattern;
+    handler = status_;
+  }
+  if (handler) handler(serial, status);
+}
+
 void FakeBooth::pulse(Microseconds width) {
   clock_->sleepUntil(clock_->now() + width);
   auto lock = this->lock();
@@ -256,12 +287,14 @@ void FakeBooth::pulse(Microseconds width) {
       camera.present = false;
       continue;
     }
+    if (camera.skipSequenceAt == sequence) ++camera.nextSequence;
+    const std::uint32_t driverSequence = camera.nextSequence++;
     if (camera.loseFrame == sequence) continue;
     const Head& head = *wiring_.rig.findHead(camera.headId);
     const Controller& projector = controllers_.at(head.serial);
     CameraFrame frame;
     frame.image = GrayImage(head.camera.model.width, head.camera.model.height, greyOf(projector.pattern, projector.lightFailed ? 0 : projector.intensity));
-    frame.sequence = sequence;
+    frame.sequence = driverSequence;
     frame.timestamp = at + Microseconds(projector.exposureUs);
     camera.pending.emplace_back(frame.timestamp + kReadout, std::move(frame));
   }

@@ -42,7 +42,10 @@ class FakeBooth : public HardwareDevices, public std::enable_shared_from_this<Fa
     bool interrupted = false;
     std::optional<std::uint32_t> loseFrame;     // this frame (counted from 0 per start) never arrives
     std::optional<std::uint32_t> unplugAtFrame;  // the device leaves instead of delivering it
+    std::optional<std::uint32_t> skipSequenceAt;  // the driver's count jumps at this frame (one lost inside)
+    bool strayFrameOnStart = false;               // a frame exposed by no trigger comes first
     std::uint32_t triggered = 0;
+    std::uint32_t nextSequence = 0;
     std::deque<std::pair<Microseconds, CameraFrame>> pending;  // due time, frame
   };
 
@@ -62,6 +65,10 @@ class FakeBooth : public HardwareDevices, public std::enable_shared_from_this<Fa
   void safetyEdge(Microseconds at, std::string line, bool opens);
   // A controller leaves the bus, or returns to it (the bus's hotplug handler is called).
   void plugController(const std::string& serial, bool present);
+  // A controller sends its status report (the bus's status handler is called).
+  void reportStatus(const std::string& serial);
+  // The next `count` lamp changes fail.
+  int failingLampChanges = 0;
   // The grey a camera sees of its projector showing `pattern` at `intensity` (0: off).
   // Each pattern its own grey, white the brightest.
   static std::uint8_t greyOf(int pattern, int intensity) { return intensity == 0 ? 5 : std::uint8_t(250 - 10 * pattern); }
@@ -93,6 +100,7 @@ class FakeBooth : public HardwareDevices, public std::enable_shared_from_this<Fa
   std::vector<Microseconds> triggers_;
   std::vector<Lamp> lamps_;
   std::function<void(const HeadControllerBus::Arrival&)> hotplug_;
+  std::function<void(const std::string&, const ControllerStatus&)> status_;
 };
 
 }  // namespace scanstation::testing

@@ -249,9 +249,11 @@ TEST_F(HardwareRigTest, AControllerThatLeavesTheBusIsReportedAndBackWhenItReturn
   openAndConfigure();
   const std::string head = group(2)[0];
   booth_->plugController(serialOf(head), false);
-  ASSERT_EQ(eventsOf(RigEventKind::HeadDisconnected).size(), 1u);
+  // The bus's report is handled on the controlling thread, at the next look at the rig.
+  EXPECT_TRUE(eventsOf(RigEventKind::HeadDisconnected).empty());
   auto heads = rig_->heads();
   ASSERT_TRUE(heads);
+  ASSERT_EQ(eventsOf(RigEventKind::HeadDisconnected).size(), 1u);
   const auto& info = *std::ranges::find(*heads, head, &HeadInfo::id);
   EXPECT_FALSE(info.connected);
   EXPECT_NE(info.status.find("not on the USB bus"), std::string::npos) << info.status;
@@ -259,10 +261,11 @@ TEST_F(HardwareRigTest, AControllerThatLeavesTheBusIsReportedAndBackWhenItReturn
   ASSERT_TRUE(without) << without.error().message;
   EXPECT_EQ(without->headsMissing, std::vector<std::string>{head});
   booth_->plugController(serialOf(head), true);
-  ASSERT_EQ(eventsOf(RigEventKind::HeadReconnected).size(), 1u);
+  ASSERT_TRUE(rig_->heads());  // as the station's status does; a capture takes it up after that
   auto with = capture(2);
   ASSERT_TRUE(with) << with.error().message;
   EXPECT_EQ(with->headsCaptured, group(2));
+  EXPECT_EQ(eventsOf(RigEventKind::HeadReconnected).size(), 1u);
 }
 
 TEST_F(HardwareRigTest, AHeadThatCameOrWentBetweenScansIsReportedAtTheNextOpen) {
@@ -319,7 +322,7 @@ TEST_F(HardwareRigTest, ConfigureRefusesAControllerThatDoesNotFitTheRig) {
   EXPECT_NE(ok.error().message.find(head), std::string::npos) << ok.error().message;
 }
 
-TEST_F(HardwareRigTest, AbortEndsTheCaptureWithEveryProjectorOff) {
+TEST_F(HardwareRigTest, AbortEndsTheCaptureWithEveryProjectorOffAndTheNextCaptureWorks) {
   openAndConfigure();
   auto report = rig_->capture(0, [this](Frame&& frame) -> Status {
     if (frame.index == 6) rig_->abort();
@@ -330,6 +333,84 @@ TEST_F(HardwareRigTest, AbortEndsTheCaptureWithEveryProjectorOff) {
   EXPECT_EQ(report.error().code, ErrorCode::Aborted);
   EXPECT_TRUE(allProjectorsOff());
   EXPECT_EQ(booth_->lamps().back(), Lamp::Idle);
+  // Nothing of the abort is left behind in the cameras or the rig.
+  auto again = capture(1);
+  EXPECT_TRUE(again) << again.error().message;
+}
+
+TEST_F(HardwareRigTest, AStrayFrameBeforeTheTriggerIsDroppedAndALostOneFailsTheCapture) {
+  openAndConfigure();
+  {
+    auto lock = booth_->lock();
+    booth_->camera(cameraOf(group(0)[0])).strayFrameOnStart = true;
+    booth_->camera(cameraOf(group(1)[1])).skipSequenceAt = 7;
+  }
+  auto report = capture(0);
+  ASSERT_TRUE(report) << report.error().message;
+  for (const Frame& frame : frames_)
+    EXPECT_EQ(frame.image.at(0, 0), FakeBooth::greyOf(int(frame.index), 1000)) << frame.headId << " frame " << frame.index;
+  auto lost = capture(1);
+  ASSERT_FALSE(lost);
+  EXPECT_EQ(lost.error().code, ErrorCode::Corrupt);
+  EXPECT_NE(lost.error().message.find("head " + group(1)[1]), std::string::npos) << lost.error().message;
+  EXPECT_NE(lost.error().message.find("lost a frame"), std::string::npos) << lost.error().message;
+  EXPECT_TRUE(allProjectorsOff());
+}
+
+TEST_F(HardwareRigTest, AnOpeningThatClosedAgainBetweenCapturesIsReportedButDoesNotFailTheNext) {
+  openAndConfigure();
+  ASSERT_TRUE(capture(0));
+  booth_->safetyEdge(clock_->now(), "DOOR_INTERLOCK", true);
+  booth_->safetyEdge(clock_->now() + 1ms, "DOOR_INTERLOCK", false);
+  clock_->advance(2ms);
+  auto report = capture(1);
+  EXPECT_TRUE(report) << report.error().message;
+  EXPECT_EQ(eventsOf(RigEventKind::InterlockOpened).size(), 1u);
+  EXPECT_EQ(eventsOf(RigEventKind::InterlockClosed).size(), 1u);
+}
+
+TEST_F(HardwareRigTest, TheDoorShutWithTheEmergencyStopStillPressedIsNotClosed) {
+  openAndConfigure();
+  booth_->safetyEdge(clock_->now(), "DOOR_INTERLOCK", true);
+  booth_->safetyEdge(clock_->now(), "EMERGENCY_STOP", true);
+  booth_->safetyEdge(clock_->now() + 1ms, "DOOR_INTERLOCK", false);
+  clock_->advance(2ms);
+  ASSERT_TRUE(rig_->heads());
+  EXPECT_TRUE(eventsOf(RigEventKind::InterlockClosed).empty());
+  EXPECT_TRUE(rig_->interlockOpen());
+  EXPECT_EQ(capture(0).error().code, ErrorCode::Interlock);
+  booth_->safetyEdge(clock_->now(), "EMERGENCY_STOP", false);
+  ASSERT_TRUE(rig_->heads());
+  EXPECT_EQ(eventsOf(RigEventKind::InterlockClosed).size(), 1u);
+  EXPECT_TRUE(capture(0));
+}
+
+TEST_F(HardwareRigTest, AFailedOpenLetsGoOfEverythingAndTheNextOpenWorks) {
+  booth_->failingLampChanges = 1;
+  auto failed = rig_->open();
+  ASSERT_FALSE(failed);
+  EXPECT_NE(failed.error().message.find("lamps"), std::string::npos) << failed.error().message;
+  openAndConfigure();
+  auto heads = rig_->heads();
+  ASSERT_TRUE(heads);
+  EXPECT_EQ(heads->size(), wiring_.rig.heads.size());
+  EXPECT_TRUE(capture(0));
+}
+
+TEST_F(HardwareRigTest, AControllersStatusReportWithANewFaultIsAHeadFault) {
+  openAndConfigure();
+  const std::string head = group(3)[0];
+  {
+    auto lock = booth_->lock();
+    booth_->controller(serialOf(head)).faults = 0x0004;
+  }
+  booth_->reportStatus(serialOf(head));
+  booth_->reportStatus(serialOf(head));  // the same fault again is not news
+  ASSERT_TRUE(rig_->heads());
+  const auto faults = eventsOf(RigEventKind::HeadFault);
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_EQ(faults[0].headId, head);
+  EXPECT_NE(faults[0].message.find("fan stalled, 41.5 C"), std::string::npos) << faults[0].message;
 }
 
 TEST_F(HardwareRigTest, HeadsReportTemperatureFaultsAndWhatIsMissing) {
@@ -347,7 +428,7 @@ TEST_F(HardwareRigTest, HeadsReportTemperatureFaultsAndWhatIsMissing) {
   EXPECT_EQ(find("front-mid").status, "ok, 41.5 C");
   EXPECT_EQ(find("front-low").status, "over temperature, 71.5 C");
   EXPECT_FALSE(find("back-mid").connected);
-  EXPECT_NE(find("back-mid").status.find("camera " + cameraOf("back-mid")), std::string::npos) << find("back-mid").status;
+  EXPECT_NE(find("back-mid").status.find(cameraOf("back-mid")), std::string::npos) << find("back-mid").status;
 }
 
 TEST_F(HardwareRigTest, SelfTestPassesGoodHeadsAndNamesAProjectorThatDoesNotLight) {
@@ -356,7 +437,7 @@ TEST_F(HardwareRigTest, SelfTestPassesGoodHeadsAndNamesAProjectorThatDoesNotLigh
     booth_->controller(serialOf("left-mid")).lightFailed = true;
   }
   ASSERT_TRUE(rig_->open());
-  auto results = rig_->selfTest();
+  auto results = rig_->selfTest(500ms);
   ASSERT_TRUE(results) << results.error().message;
   ASSERT_EQ(results->size(), wiring_.rig.heads.size());
   for (const HeadSelfTest& t : *results) {
@@ -376,10 +457,26 @@ TEST_F(HardwareRigTest, SelfTestPassesGoodHeadsAndNamesAProjectorThatDoesNotLigh
   EXPECT_TRUE(allProjectorsOff());
 }
 
+TEST_F(HardwareRigTest, ADoorOpeningDuringTheSelfTestEndsItBeforeAnotherProjectorLights) {
+  ASSERT_TRUE(rig_->open());
+  const auto opensAt = clock_->now() + 30ms;  // during the second head's frames
+  booth_->safetyEdge(opensAt, "DOOR_INTERLOCK", true);
+  auto results = rig_->selfTest(500ms);
+  ASSERT_FALSE(results);
+  EXPECT_EQ(results.error().code, ErrorCode::Interlock) << results.error().message;
+  EXPECT_TRUE(allProjectorsOff());
+  auto lock = booth_->lock();
+  for (const Head& head : wiring_.rig.heads) {
+    const auto& log = booth_->controller(head.serial).intensities;
+    EXPECT_TRUE(std::ranges::none_of(log, [&](const auto& e) { return e.first > opensAt && e.second > 0; }))
+        << head.id << " was lit after the door opened";
+  }
+}
+
 TEST_F(HardwareRigTest, SelfTestRefusesWithTheInterlockOpen) {
   booth_->safetyEdge(Microseconds::zero(), "DOOR_INTERLOCK", true);
   ASSERT_TRUE(rig_->open());
-  EXPECT_EQ(rig_->selfTest().error().code, ErrorCode::Interlock);
+  EXPECT_EQ(rig_->selfTest(500ms).error().code, ErrorCode::Interlock);
   EXPECT_TRUE(booth_->triggers().empty());
 }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "scanstation/common/clock.hpp"
+#include "scanstation/drivers/gpio/gpio_station_lines.hpp"
 #include "scanstation/rig/rig_definition.hpp"
 
 namespace scanstation {
@@ -22,21 +23,10 @@ struct HeadWiring {
   std::string strobe;  // the GPIO line of the camera's strobe output; empty where not wired
 };
 
-// The lines' names on the chip (the defaults are the station board's).
-struct GpioWiring {
-  std::string chip;  // a chip name, label or path
-  std::string trigger = "SCAN_TRIGGER";
-  std::string doorInterlock = "DOOR_INTERLOCK";
-  std::string emergencyStop = "EMERGENCY_STOP";
-  std::string lampIdle = "LAMP_IDLE";
-  std::string lampCapturing = "LAMP_CAPTURING";
-  std::string lampFault = "LAMP_FAULT";
-};
-
 struct StationWiring {
   std::filesystem::path rigFile;
   RigDefinition rig;
-  GpioWiring lines;
+  StationLineNames lines;  // the GPIO board's lines, the heads' strobes among them
   Microseconds triggerPulse{100};
   int projectorPerMille = 1000;   // the projectors' intensity while they show patterns
   int strobeDelayUs = 0;          // when each camera's exposure starts after its trigger edge

@@ -1,8 +1,8 @@
 #pragma once
 // Tees what a rig captures into a recording, so that scans taken in the field become regression
 // data for the simulated rig: a wrapper round any rig that is itself a rig. Each session (open
-// to close) that captures every group of the schedule becomes one recording folder under the
-// field folder; a session that captured less leaves nothing (the recording would not replay).
+// to close) whose captures all succeeded becomes one recording folder under the field folder; a
+// session in which a capture failed leaves nothing (the recording would not replay).
 //
 // The frames are PNG-encoded after each group, on every core, never while the group fires, so
 // that teeing does not slow the rig's pace.
@@ -11,7 +11,6 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -45,7 +44,8 @@ class RecordingRig final : public Rig {
   std::filesystem::path fieldFolder_;
   std::optional<RecordingWriter> writer_;
   std::filesystem::path writing_;
-  std::set<std::size_t> groupsCaptured_;
+  std::size_t groupsCaptured_ = 0;
+  bool failed_ = false;  // a capture or a write failed: this session is not kept
   mutable std::mutex mutex_;  // guards writer_'s events and written_
   std::vector<std::filesystem::path> written_;
 };
