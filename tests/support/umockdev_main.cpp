@@ -42,6 +42,12 @@ int runUnderWrapper(const std::vector<std::string>& arguments) {
   // one-off allocations would read as leaks.
   std::string asan = std::getenv("ASAN_OPTIONS") ? std::getenv("ASAN_OPTIONS") : "";
   setenv("ASAN_OPTIONS", (asan + (asan.empty() ? "" : ":") + "verify_asan_link_order=0:detect_leaks=0").c_str(), 1);
+  // Once only: a wrapper whose preload this test does not recognise must not loop.
+  if (std::getenv("SCANSTATION_UNDER_UMOCKDEV_WRAPPER") != nullptr) {
+    std::fprintf(stderr, "umockdev-wrapper ran, but its preload is not in LD_PRELOAD: skipped\n");
+    return kSkipped;
+  }
+  setenv("SCANSTATION_UNDER_UMOCKDEV_WRAPPER", "1", 1);
   std::vector<std::string> command{"umockdev-wrapper", self.string()};
   command.insert(command.end(), arguments.begin() + 1, arguments.end());
   std::vector<char*> argv;

@@ -4,6 +4,7 @@
 #include <gpiod.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -176,7 +177,10 @@ SysResult<gpiod_chip*> openChip(const std::string& chip) {
   }
   if (gpiod_chip* byName = gpiod_chip_open_by_name(chip.c_str())) return byName;
   if (!chip.empty() && std::ranges::all_of(chip, [](char c) { return c >= '0' && c <= '9'; })) {
-    if (gpiod_chip* byNumber = gpiod_chip_open_by_number(static_cast<unsigned>(std::stoul(chip)))) return byNumber;
+    unsigned number = 0;
+    const auto [end, error] = std::from_chars(chip.data(), chip.data() + chip.size(), number);
+    if (error != std::errc() || end != chip.data() + chip.size()) return std::unexpected(ENOENT);
+    if (gpiod_chip* byNumber = gpiod_chip_open_by_number(number)) return byNumber;
     return std::unexpected(lastError());
   }
   auto names = chipNames();
@@ -216,21 +220,22 @@ Result<std::vector<GpioChipInfo>> listGpioChips() {
   auto names = gpio::chipNames();
   if (!names) return fail(ErrorCode::Io, fmt::format("listing the GPIO chips under /dev: {}", std::strerror(names.error())));
   std::vector<GpioChipInfo> result;
+  // A chip that cannot be read is listed with the reason; it does not hide the others.
   for (const auto& name : *names) {
     const std::string path = "/dev/" + name;
     errno = 0;
     gpiod_chip* chip = gpiod_chip_open(path.c_str());
-    if (!chip)
-      return fail(ErrorCode::Io, fmt::format("opening GPIO chip {}: {}", path, std::strerror(gpio::lastError())));
-    GpioChipInfo info{name, gpio::orEmpty(gpiod_chip_label(chip)), path, {}};
+    if (!chip) {
+      result.push_back({name, "", path, {}, fmt::format("cannot open it: {}", std::strerror(gpio::lastError()))});
+      continue;
+    }
+    GpioChipInfo info{name, gpio::orEmpty(gpiod_chip_label(chip)), path, {}, ""};
     for (unsigned offset = 0; offset < gpiod_chip_num_lines(chip); ++offset) {
       errno = 0;
       gpiod_line* line = gpiod_chip_get_line(chip, offset);
       if (!line) {
-        const gpio::Errno error = gpio::lastError();
-        gpiod_chip_close(chip);
-        return fail(ErrorCode::Io, fmt::format("reading line {} of GPIO chip {} ({}): {}", offset, path, info.label,
-                                               std::strerror(error)));
+        info.problem = fmt::format("cannot read line {}: {}", offset, std::strerror(gpio::lastError()));
+        break;
       }
       info.lines.push_back(gpio::infoOf(line));
     }

@@ -79,9 +79,13 @@ void listLines(const StationWiring& wiring, DeviceReport& report) {
   const std::string& wanted = wiring.lines.chip;
   const auto chip = std::ranges::find_if(*chips, [&](const GpioChipInfo& c) { return c.name == wanted || c.label == wanted || c.path == wanted; });
   if (chip == chips->end()) {
-    report.missing.push_back("GPIO: no chip named or labelled '" + wanted + "'");
+    std::string unreadable;
+    for (const auto& c : *chips)
+      if (!c.problem.empty()) unreadable += "; " + c.path + ": " + c.problem;
+    report.missing.push_back("GPIO: no chip named or labelled '" + wanted + "'" + unreadable);
     return;
   }
+  if (!chip->problem.empty()) report.missing.push_back("GPIO " + chip->name + ": " + chip->problem);
   const StationLineNames& names = wiring.lines;
   std::vector<std::pair<std::string, std::string>> wired = {
       {names.trigger, ""}, {names.doorInterlock, ""}, {names.emergencyStop, ""},

@@ -78,7 +78,8 @@ class LibusbBus final : public HeadControllerBus {
   void processQueued();
   void arrive(libusb_device* device);
   void leave(libusb_device* device);
-  void close(OpenDevice& open, const std::string& reason);
+  // Lets go of the device; false when libusb did not hand back its status transfer.
+  bool close(OpenDevice& open, const std::string& reason);
   std::shared_ptr<UsbHeadController> controllerFor(const std::string& serial);
   void submitStatusTransfer(OpenDevice& open);
   void notify(const Arrival& arrival);
@@ -89,6 +90,7 @@ class LibusbBus final : public HeadControllerBus {
   std::thread thread_;
   std::atomic<bool> stopping_{false};
   std::vector<std::unique_ptr<OpenDevice>> open_;  // the bus's thread only
+  std::vector<std::unique_ptr<OpenDevice>> leaked_;  // closed, their status transfer never handed back
 
   std::mutex mutex_;  // guards everything below
   std::map<std::string, std::shared_ptr<UsbHeadController>> controllers_;
@@ -273,15 +275,18 @@ void LibusbBus::leave(libusb_device* device) {
   for (auto it = open_.begin(); it != open_.end(); ++it) {
     if ((*it)->device != device) continue;
     const std::string serial = (*it)->serial;
-    close(**it, "it left the bus");
+    std::unique_ptr<OpenDevice> gone = std::move(*it);
     open_.erase(it);
+    // A status transfer libusb has not handed back still points into it: it is kept until
+    // libusb is gone.
+    if (!close(*gone, "it left the bus")) leaked_.push_back(std::move(gone));
     log()->info("head controller {} left the bus", serial);
     notify({serial, false});
     return;
   }
 }
 
-void LibusbBus::close(OpenDevice& open, const std::string& reason) {
+bool LibusbBus::close(OpenDevice& open, const std::string& reason) {
   // The controller lets go of the transport first (waiting for a request in progress), so
   // nothing uses the handle once it is closed.
   open.controller->detach(reason);
@@ -304,6 +309,7 @@ void LibusbBus::close(OpenDevice& open, const std::string& reason) {
   libusb_release_interface(open.handle, head_protocol::kInterface);
   libusb_close(open.handle);
   libusb_unref_device(open.device);
+  return !open.statusInFlight;
 }
 
 void LibusbBus::notify(const Arrival& arrival) {

@@ -53,6 +53,9 @@ Status V4l2CameraDevice::start(const CameraSettings& settings) {
                 name + ": a ring of " + std::to_string(settings.buffers) + " buffers (the driver takes 2 to 32)");
   if (node_.lost()) return fail(ErrorCode::Disconnected, name + " was unplugged: open it again");
   stop();
+  // A new stream starts clean: no interrupt or error left from the last.
+  interrupted_ = false;
+  errorsInARow_ = 0;
 
   auto layout = negotiateFormat(node_, settings.width, settings.height);
   if (!layout) return fail(layout.error());

@@ -14,7 +14,7 @@ Result<std::unique_ptr<EmulatedBooth>> EmulatedBooth::create(const StationWiring
   std::unique_ptr<EmulatedBooth> booth(new EmulatedBooth);
   booth->wiring_ = &wiring;
   booth->testbed_ = umockdev_testbed_new();
-  const GpioWiring& lines = wiring.lines;
+  const StationLineNames& lines = wiring.lines;
   std::vector<std::string> names = {lines.trigger,  lines.doorInterlock, lines.emergencyStop,
                                     lines.lampIdle, lines.lampCapturing, lines.lampFault};
   for (const HeadWiring& head : wiring.heads) names.push_back(head.strobe);

@@ -37,6 +37,11 @@ Status runSession(HeadControllerBus& bus, ControllerStatus& reported) {
     gotReport = true;
     arrived.notify_all();
   });
+  // The handler refers to this call's locals: it goes with them, whichever way the call ends.
+  struct ForgetHandler {
+    HeadControllerBus& bus;
+    ~ForgetHandler() { bus.setStatusHandler({}); }
+  } forget{bus};
   auto controller = bus.controller(kSpec.serial);
   if (!controller) return fail(controller.error());
   HeadController& head = **controller;

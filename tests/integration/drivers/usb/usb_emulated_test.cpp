@@ -180,6 +180,7 @@ TEST_F(UsbEmulated, StatusReportsArriveOnTheInterruptEndpoint) {
   EXPECT_TRUE(reports.waitFor("TC2-H04 faults 17 temperature -425"));
   ASSERT_TRUE(controller_->clearFaults(0x0001));  // a change sends a report
   EXPECT_TRUE(reports.waitFor("TC2-H04 faults 16 temperature -425"));
+  bus_->setStatusHandler({});  // `reports` goes with this test
 }
 
 TEST_F(UsbEmulated, AnUnpluggedControllerComesBackWithItsConfiguration) {
@@ -215,16 +216,19 @@ TEST_F(UsbEmulated, AControllerUnpluggedDuringARequestFailsItAsDisconnected) {
   head_->setAnswering(false);
   // Unplugs it once the request is in the controller's hands (held, unanswered), before the
   // first 100 ms try is over.
-  std::thread unplugger([this] {
+  std::size_t sentBeforeUnplug = 0;
+  std::thread unplugger([&] {
     const auto deadline = Clock::now() + std::chrono::seconds(5);
     while (head_->protocolRequests().empty() && Clock::now() < deadline) std::this_thread::yield();
+    // On a loaded machine the first try may already have timed out and been retried.
+    sentBeforeUnplug = head_->protocolRequests().size();
     head_->unplug();
   });
   auto sent = controller_->selectPattern(3);
   unplugger.join();
   ASSERT_FALSE(sent);
   EXPECT_EQ(sent.error().code, ErrorCode::Disconnected) << sent.error().message;
-  EXPECT_EQ(head_->protocolRequests().size(), 1u) << "not retried";
+  EXPECT_EQ(head_->protocolRequests().size(), sentBeforeUnplug) << "not retried once unplugged";
   EXPECT_FALSE(controller_->connected());
   EXPECT_TRUE(hotplug_.waitFor("left TC2-H04"));
 }

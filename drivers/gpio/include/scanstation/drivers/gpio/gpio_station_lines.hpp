@@ -44,6 +44,7 @@ struct GpioLineInfo {
 struct GpioChipInfo {
   std::string name, label, path;
   std::vector<GpioLineInfo> lines;
+  std::string problem;  // why it, or some of its lines, could not be read; empty when all could
 };
 
 // Every GPIO chip of the machine and its lines (for `scanstation devices`).
