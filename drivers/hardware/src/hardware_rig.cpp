@@ -243,9 +243,9 @@ Result<std::vector<HeadInfo>> HardwareRig::doHeads() {
 
 // ---- configuration -------------------------------------------------------------------------
 
-int HardwareRig::exposureOf(const HeadSlot& slot, const RigConfiguration& configuration) const {
-  const auto it = configuration.exposureUs.find(slot.head->id);
-  return it != configuration.exposureUs.end() ? it->second : slot.head->camera.exposureUs;
+int HardwareRig::exposureOf(const HeadSlot& slot) const {
+  const auto it = configuration().exposureUs.find(slot.head->id);
+  return it != configuration().exposureUs.end() ? it->second : slot.head->camera.exposureUs;
 }
 
 Result<ControllerIdentity> HardwareRig::checkIdentity(HeadSlot& s) {
@@ -263,12 +263,11 @@ Result<ControllerIdentity> HardwareRig::checkIdentity(HeadSlot& s) {
   return identity;
 }
 
-Status HardwareRig::doConfigure(const RigConfiguration& configuration) {
+// Each capture sends its heads' exposure sync itself: configuring checks what the controllers are.
+Status HardwareRig::doConfigure(const RigConfiguration&) {
   for (auto& s : slots_) {
     if (!s->connected()) continue;
     if (auto ok = checkIdentity(*s); !ok) return fail(ok.error());
-    if (auto ok = s->controller->setExposureSync(exposureOf(*s, configuration), wiring_.strobeDelayUs); !ok)
-      return fail(ok.error().context(describe(*s)));
   }
   return {};
 }
@@ -338,7 +337,7 @@ Status HardwareRig::startCamera(HeadSlot& s) {
   CameraSettings settings;
   settings.width = s.head->camera.model.width;
   settings.height = s.head->camera.model.height;
-  settings.exposureUs = exposureOf(s, configuration());
+  settings.exposureUs = exposureOf(s);
   settings.gain = wiring_.cameraGain;
   s.lastSequence.reset();
   if (auto ok = s.camera->start(settings); !ok) {
@@ -422,7 +421,7 @@ Status HardwareRig::captureFrames(const std::vector<HeadSlot*>& slots, std::size
   for (HeadSlot* s : slots) {
     auto frame = awaitFrame(*s, triggered, deadline);
     if (!frame) return fail(frame.error());
-    frames.push_back({s->head->id, index, pattern, exposureOf(*s, configuration()), frame->timestamp - scanStart_,
+    frames.push_back({s->head->id, index, pattern, exposureOf(*s), frame->timestamp - scanStart_,
                       std::move(frame->image)});
   }
   for (Frame& frame : frames) {
@@ -448,7 +447,7 @@ Status HardwareRig::doCapture(std::size_t group, const std::vector<std::string>&
     }
     for (HeadSlot* s : active) {
       if (auto ok = watchSafety(Microseconds::zero()); !ok) return ok;
-      if (auto ok = s->controller->setExposureSync(exposureOf(*s, configuration()), wiring_.strobeDelayUs); !ok)
+      if (auto ok = s->controller->setExposureSync(exposureOf(*s), wiring_.strobeDelayUs); !ok)
         return fail(ok.error().context(describe(*s)));
       if (auto ok = watchSafety(Microseconds::zero()); !ok) return ok;
       if (auto ok = s->setProjector(wiring_.projectorPerMille); !ok) return fail(ok.error().context(describe(*s)));

@@ -93,7 +93,7 @@ class HardwareRig final : public Rig {
   // Reports the slot's connection where it changed since the last report.
   void reportConnection(HeadSlot& slot, const std::string& why);
   void cameraLost(HeadSlot& slot, const Error& error);
-  int exposureOf(const HeadSlot& slot, const RigConfiguration& configuration) const;
+  int exposureOf(const HeadSlot& slot) const;
   // The controller's identity, refused where it does not fit the rig's head.
   Result<ControllerIdentity> checkIdentity(HeadSlot& slot);
   Status startCamera(HeadSlot& slot);
