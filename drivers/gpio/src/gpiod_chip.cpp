@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -134,10 +135,15 @@ class GpiodChip final : public GpioChip {
   }
 
  private:
+  // libgpiod 1.6 asks the kernel for a line's info on every gpiod_chip_get_line(); the line
+  // objects live as long as the chip, so each is got once (the edge wait would otherwise cost an
+  // ioctl per line on every look at the safety lines).
   SysResult<gpiod_line*> lineAt(unsigned offset) {
+    if (auto known = lines_.find(offset); known != lines_.end()) return known->second;
     errno = 0;
     gpiod_line* line = gpiod_chip_get_line(chip_, offset);
     if (!line) return std::unexpected(lastError());
+    lines_.emplace(offset, line);
     return line;
   }
 
@@ -151,6 +157,7 @@ class GpiodChip final : public GpioChip {
   }
 
   gpiod_chip* chip_;
+  std::map<unsigned, gpiod_line*> lines_;  // owned by chip_
 };
 
 // The names of /dev's GPIO chips, sorted. Not libgpiod's chip iterator: it lists /dev with

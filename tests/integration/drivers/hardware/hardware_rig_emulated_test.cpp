@@ -78,8 +78,13 @@ class HardwareRigEmulatedTest : public ::testing::Test {
 TEST_F(HardwareRigEmulatedTest, AFullCaptureProcessesToTheSameBodyAsTheSimulatedRigsReplay) {
   CaptureOptions options;
   options.frameTimeout = 2s;  // generous: the emulation shares two cores with the test
+  std::size_t groupsDone = 0;
+  options.onGroupDone = [&](std::size_t, std::size_t) { ++groupsDone; };
+  const auto started = monotonicNow();
   auto captured = captureRecording(*rig_, temp_.path() / "hardware", options);
   ASSERT_TRUE(captured) << captured.error().message;
+  std::printf("[ measured ] %zu groups captured and written in %.0f ms (the rig's frame rate alone: %.0f ms)\n", groupsDone,
+              double((monotonicNow() - started).count()) / 1000.0, wiring_.rig.captureDurationSeconds() * 1000.0);
   const std::size_t patterns = wiring_.rig.patterns.frameCount();
   EXPECT_EQ(captured->frames, wiring_.rig.heads.size() * patterns);
   EXPECT_TRUE(captured->headsMissing.empty());
