@@ -6,6 +6,8 @@
 #include <algorithm>
 
 #include "fake_booth.hpp"
+#include "scanstation/drivers/recording/recording_rig.hpp"
+#include "test_recording.hpp"
 
 namespace scanstation {
 namespace {
@@ -411,6 +413,41 @@ TEST_F(HardwareRigTest, AControllersStatusReportWithANewFaultIsAHeadFault) {
   ASSERT_EQ(faults.size(), 1u);
   EXPECT_EQ(faults[0].headId, head);
   EXPECT_NE(faults[0].message.find("fan stalled, 41.5 C"), std::string::npos) << faults[0].message;
+}
+
+TEST_F(HardwareRigTest, TeedIntoAFieldRecordingTheScanKeepsItsFramesAndWhatHappened) {
+  test::TempFolder field;
+  auto teeing = RecordingRig::create(std::move(rig_), field.path(), clock_);
+  ASSERT_TRUE(teeing->open());
+  ASSERT_TRUE(teeing->configure({}));
+  std::size_t frames = 0;
+  for (std::size_t g = 0; g < wiring_.rig.schedule.size(); ++g) {
+    if (g == 2) {
+      {
+        auto lock = booth_->lock();
+        booth_->controller(serialOf(group(2)[0])).faults = 0x0004;
+      }
+      booth_->reportStatus(serialOf(group(2)[0]));  // handled during the group's capture
+    }
+    auto report = teeing->capture(g, [&](Frame&&) -> Status {
+      ++frames;
+      return {};
+    });
+    ASSERT_TRUE(report) << report.error().message;
+  }
+  teeing->close();
+  ASSERT_EQ(teeing->written().size(), 1u);
+  auto recording = Recording::open(teeing->written()[0]);
+  ASSERT_TRUE(recording) << recording.error().message;
+  EXPECT_EQ(recording->manifest().heads.size(), wiring_.rig.heads.size());
+  std::size_t recorded = 0;
+  for (const HeadRecording& head : recording->manifest().heads) recorded += head.frames.size();
+  EXPECT_EQ(recorded, frames);
+  const auto& events = recording->manifest().events;
+  const auto fault = std::ranges::find(events, std::string("head-fault"), &RecordedEvent::kind);
+  ASSERT_NE(fault, events.end());
+  EXPECT_EQ(fault->headId, group(2)[0]);
+  EXPECT_NE(fault->message.find("fan stalled"), std::string::npos) << fault->message;
 }
 
 TEST_F(HardwareRigTest, HeadsReportTemperatureFaultsAndWhatIsMissing) {
