@@ -32,6 +32,19 @@ function(scanstation_umockdev_test)
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 30 NO_PRETTY_VALUES PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL ${T_SERIAL})
 endfunction()
 
+# scanstation_emulated_device(NAME <library> SOURCES ...): a device that umockdev emulates, for
+# the tests of its driver and for the hardware rig's end-to-end test (nothing where umockdev's
+# headers are missing: the tests that use it are stand-ins then).
+function(scanstation_emulated_device)
+  cmake_parse_arguments(D "" "NAME" "SOURCES" ${ARGN})
+  if(NOT UMOCKDEV_FOUND)
+    return()
+  endif()
+  add_library(${D_NAME} STATIC ${D_SOURCES})
+  target_include_directories(${D_NAME} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${D_NAME} PUBLIC scanstation::common PkgConfig::UMOCKDEV PRIVATE scanstation_warnings)
+endfunction()
+
 add_subdirectory(unit/common)
 add_subdirectory(unit/rig)
 add_subdirectory(unit/synth)
