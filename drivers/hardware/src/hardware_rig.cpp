@@ -220,9 +220,8 @@ void HardwareRig::handleBusEvents() {
 }
 
 Result<std::vector<HeadInfo>> HardwareRig::doHeads() {
-  handleBusEvents();
+  (void)watchSafety(Microseconds::zero(), false);  // the bus's reports and the interlock's state, up to date
   reopenMissingCameras();
-  (void)watchSafety(Microseconds::zero(), false);  // brings the interlock's state up to date
   std::vector<HeadInfo> heads;
   for (auto& s : slots_) {
     HeadInfo info{s->head->id, s->head->serial, s->connected(), ""};

@@ -1,14 +1,6 @@
 #include "emulated_booth.hpp"
 
-#include <ctime>
-
 namespace scanstation::testing {
-
-Microseconds monotonicNow() {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return Microseconds(std::int64_t(now.tv_sec) * 1'000'000 + now.tv_nsec / 1000);
-}
 
 Result<std::unique_ptr<EmulatedBooth>> EmulatedBooth::create(const StationWiring& wiring, const Recording& recording) {
   std::unique_ptr<EmulatedBooth> booth(new EmulatedBooth);
@@ -38,7 +30,7 @@ Result<std::unique_ptr<EmulatedBooth>> EmulatedBooth::create(const StationWiring
     controller.projectorHeight = rigHead.projector.model.height;
     auto added = emulated::EmulatedHeadController::add(booth->testbed_, controller);
     if (!added) return fail(added.error());
-    booth->controllerEpochs_[head.headId] = monotonicNow();
+    booth->controllerEpochs_[head.headId] = SteadyClock().now();
     booth->controllers_[head.headId] = std::move(*added);
 
     EmulatedCameraSpec spec;

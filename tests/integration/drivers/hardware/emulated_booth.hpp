@@ -48,6 +48,4 @@ class EmulatedBooth {
   std::map<std::string, Microseconds> controllerEpochs_;
 };
 
-Microseconds monotonicNow();
-
 }  // namespace scanstation::testing

@@ -23,7 +23,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using testing::EmulatedBooth;
-using testing::monotonicNow;
 
 const fs::path kWiring = SCANSTATION_SOURCE_DIR "/config/stations/tc2-12-test.toml";
 const fs::path kRecording = SCANSTATION_DAEMON_RECORDING;
@@ -80,11 +79,11 @@ TEST_F(HardwareRigEmulatedTest, AFullCaptureProcessesToTheSameBodyAsTheSimulated
   options.frameTimeout = 2s;  // generous: the emulation shares two cores with the test
   std::size_t groupsDone = 0;
   options.onGroupDone = [&](std::size_t, std::size_t) { ++groupsDone; };
-  const auto started = monotonicNow();
+  const auto started = SteadyClock().now();
   auto captured = captureRecording(*rig_, temp_.path() / "hardware", options);
   ASSERT_TRUE(captured) << captured.error().message;
   std::printf("[ measured ] %zu groups captured and written in %.0f ms (the rig's frame rate alone: %.0f ms)\n", groupsDone,
-              double((monotonicNow() - started).count()) / 1000.0, wiring_.rig.captureDurationSeconds() * 1000.0);
+              double((SteadyClock().now() - started).count()) / 1000.0, wiring_.rig.captureDurationSeconds() * 1000.0);
   const std::size_t patterns = wiring_.rig.patterns.frameCount();
   EXPECT_EQ(captured->frames, wiring_.rig.heads.size() * patterns);
   EXPECT_TRUE(captured->headsMissing.empty());
@@ -133,7 +132,7 @@ TEST_F(HardwareRigEmulatedTest, AnInterlockOpenedMidCaptureHasEveryLitProjectorO
     if (!done) opened = booth_->board().drive(wiring_.lines.doorInterlock, false);
   });
   auto report = rig_->capture(0, [](Frame&&) -> Status { return {}; });
-  const Microseconds returned = monotonicNow();
+  const Microseconds returned = SteadyClock().now();
   done = true;
   door.join();
   ASSERT_TRUE(opened) << opened.error().message;

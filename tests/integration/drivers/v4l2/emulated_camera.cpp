@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <ctime>
 
 namespace scanstation::testing {
 
@@ -45,12 +44,6 @@ std::uint32_t bytesPerPixel(std::uint32_t fourcc) { return fourcc == V4L2_PIX_FM
 void copyText(std::uint8_t* target, std::size_t size, const std::string& text) {
   std::memset(target, 0, size);
   std::memcpy(target, text.data(), std::min(size - 1, text.size()));
-}
-
-Microseconds monotonicNow() {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return Microseconds(now.tv_sec * 1'000'000LL + now.tv_nsec / 1000);
 }
 
 // One frame as the device would send it: GREY as is, Y16 with the grey in its high byte
@@ -242,7 +235,7 @@ int EmulatedCamera::dequeue(void* argument) {
     --eioLeft_;
     return EIO;
   }
-  const Microseconds now = monotonicNow();
+  const Microseconds now = SteadyClock().now();
   if (stopped_ || queue_.empty() || now < nextDue_ || !triggered()) return EAGAIN;
   auto frame = nextFrame();
   if (!frame) return EAGAIN;

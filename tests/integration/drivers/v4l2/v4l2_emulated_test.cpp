@@ -7,7 +7,6 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 
 #include "emulated_camera.hpp"
 #include "scanstation/drivers/v4l2/v4l2_camera.hpp"
@@ -26,12 +25,6 @@ GrayImage sequencePattern(int width, int height, std::uint32_t sequence) {
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) image.at(x, y) = static_cast<std::uint8_t>(sequence * 29 + x + 3 * y);
   return image;
-}
-
-Microseconds monotonicNow() {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return Microseconds(now.tv_sec * 1'000'000LL + now.tv_nsec / 1000);
 }
 
 CameraSettings settings(int width, int height) {
@@ -144,7 +137,7 @@ TEST_P(V4l2EmulatedFormatTest, StreamsFramesWhosePixelsCarryTheirSequenceWithThe
   ASSERT_TRUE(camera);
   ASSERT_TRUE(camera->start(settings(kWidth, kHeight)));
 
-  const Microseconds begin = monotonicNow();
+  const Microseconds begin = SteadyClock().now();
   Microseconds previous{0};
   for (std::uint32_t n = 0; n < kFrames; ++n) {
     const auto frame = camera->waitFrame(kWait);
@@ -152,10 +145,10 @@ TEST_P(V4l2EmulatedFormatTest, StreamsFramesWhosePixelsCarryTheirSequenceWithThe
     ASSERT_EQ(frame->sequence, n);
     ASSERT_EQ(frame->image, sequencePattern(kWidth, kHeight, n)) << "frame " << n;
     EXPECT_GE(frame->timestamp, std::max(begin, previous));
-    EXPECT_LE(frame->timestamp, monotonicNow());
+    EXPECT_LE(frame->timestamp, SteadyClock().now());
     previous = frame->timestamp;
   }
-  const double seconds = static_cast<double>((monotonicNow() - begin).count()) / 1e6;
+  const double seconds = static_cast<double>((SteadyClock().now() - begin).count()) / 1e6;
   std::printf("%s %dx%d: %u frames in %.3f s, %.0f frames/s\n", GetParam(), kWidth, kHeight, kFrames, seconds,
               kFrames / seconds);
   camera->stop();
@@ -172,11 +165,11 @@ TEST_F(V4l2EmulatedTest, ACameraThatStopsDeliveringTimesOut) {
   ASSERT_TRUE(camera->start(settings(64, 48)));
   ASSERT_TRUE(camera->waitFrame(kWait));
   emulated.stopDelivering(true);
-  const Microseconds begin = monotonicNow();
+  const Microseconds begin = SteadyClock().now();
   const auto frame = camera->waitFrame(Microseconds(50'000));
   ASSERT_FALSE(frame);
   EXPECT_EQ(frame.error().code, ErrorCode::Timeout);
-  EXPECT_GE(monotonicNow() - begin, Microseconds(50'000));
+  EXPECT_GE(SteadyClock().now() - begin, Microseconds(50'000));
   EXPECT_NE(frame.error().message.find("/dev/video0"), std::string::npos) << frame.error().message;
   emulated.stopDelivering(false);
   EXPECT_TRUE(camera->waitFrame(kWait));
