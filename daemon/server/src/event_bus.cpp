@@ -7,10 +7,10 @@ std::string toServerSentEvent(const StationEvent& event) {
   return "id: " + std::to_string(event.id) + "\nevent: " + event.type + "\ndata: " + event.data.dump() + "\n\n";
 }
 
-void EventBus::publish(std::string type, nlohmann::json data) {
+void EventBus::publish(std::string type, nlohmann::json data, std::string scanId) {
   {
     std::lock_guard lock(mutex_);
-    events_.push_back({++lastId_, std::move(type), std::move(data)});
+    events_.push_back({++lastId_, std::move(type), std::move(data), std::move(scanId)});
     if (events_.size() > kRetained) events_.pop_front();
   }
   changed_.notify_all();

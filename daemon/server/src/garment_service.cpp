@@ -245,7 +245,8 @@ Status GarmentService::storeRevision(Dressing& dressing, GarmentRow& row, Garmen
   dressing.garments[row.id] = std::move(garment);
   row = next;
   events_.publish("garment", {{"scan", row.scanId}, {"id", row.id}, {"pattern", row.pattern}, {"revision", row.revision},
-                              {"change", isNew ? "created" : "updated"}});
+                              {"change", isNew ? "created" : "updated"}},
+                  row.scanId);
   return {};
 }
 
@@ -356,7 +357,7 @@ Status GarmentService::remove(const std::string& scanId, const std::string& id) 
   std::error_code ec;
   fs::remove_all(store_.garmentFolder(*row), ec);
   if (auto kept = dressings_.find(scanId); kept != dressings_.end()) kept->second->garments.erase(id);
-  events_.publish("garment", {{"scan", scanId}, {"id", id}, {"pattern", row->pattern}, {"change", "deleted"}});
+  events_.publish("garment", {{"scan", scanId}, {"id", id}, {"pattern", row->pattern}, {"change", "deleted"}}, scanId);
   return {};
 }
 

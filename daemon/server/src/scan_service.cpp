@@ -73,7 +73,8 @@ Result<StartedScan> ScanService::start(ScanKind kind, const std::string& actor) 
   current_ = started.scan;
   pending_ = true;
   stageStarted_ = std::chrono::steady_clock::now();
-  events_.publish("scan", scanToJson(started.scan));
+  events_.publish("scan", scanToJson(started.scan), started.scan.id);
+  events_.publish("station", {{"state", "busy"}});
   wake_.notify_all();
   return started;
 }
@@ -82,7 +83,7 @@ Status ScanService::removeScan(const ScanRecord& scan, const std::string& actor,
   if (auto ok = store_.deleteScan(scan.id); !ok) return ok;
   if (auto ok = store_.audit({unixMillisecondsNow(), actor, action, scan.id, std::string(toString(scan.kind))}); !ok)
     return ok;
-  events_.publish("scan", {{"id", scan.id}, {"state", "deleted"}, {"by", actor}});
+  events_.publish("scan", {{"id", scan.id}, {"state", "deleted"}, {"by", actor}}, scan.id);
   logger("daemon")->info("scan {} deleted by {}", scan.id, actor);
   return {};
 }
@@ -185,7 +186,7 @@ void ScanService::advance(ScanRecord& scan, ScanState state, const std::string& 
     current_ = scan;
     if (newStage) stageStarted_ = std::chrono::steady_clock::now();
   }
-  events_.publish(newStage ? "scan" : "progress", scanToJson(scan));
+  events_.publish(newStage ? "scan" : "progress", scanToJson(scan), scan.id);
 }
 
 void ScanService::runScan(ScanRecord scan) {
@@ -215,7 +216,8 @@ void ScanService::runScan(ScanRecord scan) {
     std::lock_guard lock(mutex_);
     current_.reset();
   }
-  events_.publish("scan", scanToJson(scan));
+  events_.publish("scan", scanToJson(scan), scan.id);
+  events_.publish("station", {{"state", "idle"}});
 }
 
 Status ScanService::runStages(ScanRecord& scan) {
