@@ -16,5 +16,11 @@ if [ ! -f "$demo/synthesised/manifest.json" ]; then
   build/bin/scanstation synth --body tests/data/bodies/mh_male_average/body.obj \
     --rig config/rigs/tc2-12.toml --out "$demo/synthesised"
 fi
+# The operator's token, made once: random, in a file only this user reads (config: access.operator_token_file).
+secrets=build/station-secrets
+if [ ! -s "$secrets/operator-token" ]; then
+  (umask 077 && mkdir -p "$secrets" && head -c 32 /dev/urandom | od -An -tx1 | tr -d ' \n' > "$secrets/operator-token")
+fi
 echo "the UI: open the address below in a browser (the API is under /api/v1/, see docs/api/openapi.json)"
+echo "the staff screen: the same address + /staff, with the operator's token from $secrets/operator-token"
 exec build/bin/scanstationd --config config/scanstation.toml --rig "sim:$demo/synthesised?pace=real" "$@"

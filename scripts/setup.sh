@@ -10,14 +10,16 @@ packages=(
   # core, simulators and the command-line tool
   libeigen3-dev libembree-dev libpng-dev libssl-dev
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libspdlog-dev
-  # the daemon: HTTP and events, its store, systemd readiness, watchdog and journal
-  libcpp-httplib-dev libsqlite3-dev libsystemd-dev
+  # the daemon: HTTP and events (libmicrohttpd, with TLS for the download links), its store,
+  # systemd readiness, watchdog and journal, secrets and encryption at rest (libsodium)
+  libmicrohttpd-dev libsqlite3-dev libsystemd-dev libsodium-dev
   # the real rig's drivers (V4L2 cameras, USB head controllers, GPIO lines), and umockdev, which
   # emulates their devices for the tests
   libusb-1.0-0-dev libgpiod-dev gpiod umockdev libumockdev-dev libglib2.0-dev
-  # tests: an independent glTF reader to check the glb writer against, and node + npm for the
-  # Khronos glTF validator (tools/gltf-validator)
-  libtinygltf-dev nodejs
+  # tests: an independent glTF reader to check the glb writer against, node + npm for the
+  # Khronos glTF validator (tools/gltf-validator), an HTTP client (with TLS) for the daemon's
+  # black-box tests, and openssl to make their certificates
+  libtinygltf-dev nodejs libcpp-httplib-dev openssl
   # tests and benchmarks (PCL is the textbook baseline the cloud benchmark compares against)
   libgtest-dev libgmock-dev libbenchmark-dev libpcl-dev
   # the touch UI's browser tests: Debian's Chromium, headless (WebGL through SwiftShader), and

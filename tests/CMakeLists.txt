@@ -1,14 +1,19 @@
 include(GoogleTest)
 
-# scanstation_test(NAME <name> SOURCES ... DEPS ...): one GoogleTest executable, its cases
-# registered with CTest one by one. Test data is found through SCANSTATION_SOURCE_DIR.
+# scanstation_test(NAME <name> SOURCES ... DEPS ... [LABEL <label>]): one GoogleTest executable, its
+# cases registered with CTest one by one (with the label, if given: `ctest -L hostile`). Test data
+# is found through SCANSTATION_SOURCE_DIR.
 function(scanstation_test)
-  cmake_parse_arguments(T "" "NAME" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME;LABEL" "SOURCES;DEPS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main scanstation_warnings)
   target_compile_definitions(${T_NAME} PRIVATE SCANSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(${T_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 30 NO_PRETTY_VALUES)
+  if(T_LABEL)
+    gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 30 NO_PRETTY_VALUES PROPERTIES LABELS ${T_LABEL})
+  else()
+    gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 30 NO_PRETTY_VALUES)
+  endif()
 endfunction()
 
 # scanstation_umockdev_test(NAME <name> SOURCES ... DEPS ... [SERIAL]): a GoogleTest executable against
@@ -65,3 +70,4 @@ add_subdirectory(integration/drivers/v4l2)
 add_subdirectory(integration/drivers/usb)
 add_subdirectory(integration/drivers/gpio)
 add_subdirectory(integration/drivers/hardware)
+add_subdirectory(systemd)

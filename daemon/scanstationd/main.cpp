@@ -7,15 +7,18 @@
 
 #include <signal.h>
 #include <spdlog/spdlog.h>
+#include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "scanstation/common/files.hpp"
 #include "scanstation/common/logging.hpp"
 #include "scanstation/drivers/recording/recording_rig.hpp"
 #include "scanstation/pipeline/rig_address.hpp"
 #include "scanstation/rig/rig_toml.hpp"
 #include "scanstation/server/config.hpp"
+#include "scanstation/server/credentials.hpp"
 #include "scanstation/server/event_bus.hpp"
 #include "scanstation/server/http_api.hpp"
 #include "scanstation/server/scan_service.hpp"
@@ -27,6 +30,9 @@ namespace {
 using namespace scanstation;
 using namespace scanstation::server;
 using namespace std::chrono_literals;
+
+// The kiosk asks its status several times a second; an answer slower than this is a stall.
+constexpr auto kHttpAnswerLimit = 2000ms;
 
 int exitWithError(std::string_view message) {
   std::fprintf(stderr, "scanstationd: %.*s\n", int(message.size()), message.data());
@@ -66,6 +72,17 @@ Result<std::unique_ptr<Rig>> openRig(const DaemonConfig& config) {
   return rig;
 }
 
+// The download links' TLS identity, where the listener speaks TLS itself: the certificate from its
+// file, the key from the credential "tls-key" (or its file of mode 0600).
+Result<std::optional<TlsIdentity>> loadTls(const DownloadsConfig& downloads) {
+  if (!downloads.tlsCertificate) return std::optional<TlsIdentity>();
+  auto certificate = readFile(*downloads.tlsCertificate);
+  if (!certificate) return fail(certificate.error().context("downloads.tls_certificate"));
+  auto key = loadCredential("tls-key", downloads.tlsKey);
+  if (!key) return fail(key.error().context("downloads.tls_key"));
+  return std::optional<TlsIdentity>(TlsIdentity{std::move(*certificate), std::move(*key)});
+}
+
 // Every `interval`: the moment has come (and the next is set).
 class Every {
  public:
@@ -98,6 +115,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
 
+  // Nothing the daemon creates is anyone else's to read: biometric data (the unit sets it too).
+  ::umask(0077);
   // Before any thread starts, so that every thread inherits the mask and only the loop sees them.
   const sigset_t signals = stopSignals();
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
@@ -108,6 +127,11 @@ int main(int argc, char** argv) {
   if (loggingToJournal()) useJournalForLogs();
   spdlog::set_level(spdlog::level::from_str(config->logLevel));
   auto log = logger("daemon");
+
+  auto operatorToken = loadOperatorToken(config->operatorTokenFile);
+  if (!operatorToken) return exitWithError(operatorToken.error().context("access.operator_token_file").message);
+  auto tls = loadTls(config->downloads);
+  if (!tls) return exitWithError(tls.error().message);
 
   auto store = Store::open(config->dataFolder);
   if (!store) return exitWithError(store.error().message);
@@ -124,14 +148,19 @@ int main(int argc, char** argv) {
   if (!scans) return exitWithError(scans.error().message);
   GarmentService garments(**store, events);
 
-  auto http = HttpApi::bind({config->listen, config->maxRequestBytes, config->uiFolder, config->operatorToken, config->apiFromNetwork,
-                             config->shareHost, config->shareLinkLifetime},
-                            **scans, garments, **store, events);
+  auto http = HttpApi::start({config->listen, config->maxRequestBytes, config->uiFolder, std::move(*operatorToken), config->downloads,
+                              std::move(*tls)},
+                             **scans, garments, **store, events);
   if (!http) return exitWithError(http.error().message);
-  (*http)->start();
-  const std::string address = "http://" + config->listen.host + ":" + std::to_string((*http)->port());
+  const std::string host = config->listen.host.find(':') != std::string::npos && !config->listen.host.starts_with('[')
+                               ? "[" + config->listen.host + "]"
+                               : config->listen.host;
+  const std::string address = "http://" + host + ":" + std::to_string((*http)->port());
   // On stdout, flushed: what a script (or a test) waits for before it connects.
   std::printf("listening on %s\n", address.c_str());
+  if (const auto links = (*http)->downloadsPort())
+    std::printf("download links at %s (listening on %s:%d)\n", config->downloads.publicUrl.c_str(),
+                config->downloads.listen->host.c_str(), *links);
   std::fflush(stdout);
   log->info("listening on {}, rig {}, data {}", address, config->rigBackend, config->dataFolder.string());
   notifyReady("listening on " + address);
@@ -143,8 +172,9 @@ int main(int argc, char** argv) {
   Every sweep(std::clamp<std::chrono::steady_clock::duration>(config->retention / 2, 1s, 60s));
   int signal = 0;
   while ((signal = waitForSignal(signals, tick)) == 0) {
-    // Only while the worker makes progress: a stuck stage lets systemd restart us.
-    if (watchdog && (*scans)->healthy()) notifyWatchdog();
+    // Only while the worker makes progress and the kiosk's listener answers: a stuck stage or a
+    // stalled HTTP side lets systemd restart us.
+    if (watchdog && (*scans)->healthy() && (*http)->answers(kHttpAnswerLimit)) notifyWatchdog();
     if (sweep.due())
       if (auto removed = (*scans)->removeExpired(); !removed) log->error("retention: {}", removed.error().message);
   }

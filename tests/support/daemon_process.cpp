@@ -61,19 +61,31 @@ std::string readAll(const fs::path& file) {
 }  // namespace
 
 std::string daemonConfig(const DaemonSettings& s) {
-  return "[server]\nlisten = \"" + s.listenHost + ":0\"\napi_from_network = " + (s.apiFromNetwork ? "true" : "false") +
-         "\nmax_request_bytes = " + std::to_string(s.maxRequestBytes) +
-         "\nui = \"" SCANSTATION_SOURCE_DIR "/ui\"\n"
+  std::string downloads;
+  if (!s.downloadsListen.empty()) {
+    downloads = "[downloads]\nlisten = \"" + s.downloadsListen + "\"\npublic_url = \"" + s.publicUrl + "\"\n";
+    if (!s.tlsCertificate.empty())
+      downloads += "tls_certificate = \"" + s.tlsCertificate.string() + "\"\ntls_key = \"" + s.tlsKey.string() + "\"\n";
+    if (s.shareLinkSeconds) downloads += "link_seconds = " + std::to_string(s.shareLinkSeconds) + "\n";
+  }
+  return "[server]\nlisten = \"" + s.listenHost + ":0\"\nmax_request_bytes = " + std::to_string(s.maxRequestBytes) +
+         "\nui = \"" + (s.uiFolder.empty() ? std::string(SCANSTATION_SOURCE_DIR "/ui") : s.uiFolder.string()) + "\"\n"
          "[store]\ndata = \"" + s.dataFolder.string() + "\"\nretention_seconds = " + std::to_string(s.retentionSeconds) +
-         "\n[rig]\nbackend = \"" + s.rigBackend + "\"\n[access]\noperator_token = \"" + kOperatorToken +
-         "\"\n" + (s.shareHost.empty() ? "" : "[downloads]\nshare_host = \"" + s.shareHost + "\"\n" +
-                                      (s.shareLinkSeconds ? "link_seconds = " + std::to_string(s.shareLinkSeconds) + "\n" : "")) + "[log]\nlevel = \"info\"\n";
+         "\n[rig]\nbackend = \"" + s.rigBackend + "\"\n[access]\noperator_token_file = \"" + s.dataFolder.string() +
+         ".token\"\n" + downloads + "[log]\nlevel = \"info\"\n";
+}
+
+void writeOperatorToken(const DaemonSettings& settings, const std::string& token) {
+  const fs::path file = settings.dataFolder.string() + ".token";
+  std::ofstream(file) << token << "\n";
+  fs::permissions(file, fs::perms::owner_read | fs::perms::owner_write);
 }
 
 DaemonProcess::DaemonProcess(const DaemonSettings& settings) {
   const fs::path config = settings.dataFolder.string() + ".toml";
   logFile_ = settings.dataFolder.string() + ".log";
   std::ofstream(config) << daemonConfig(settings);
+  writeOperatorToken(settings);
   std::vector<std::string> arguments = {"--config", config.string()};
   arguments.insert(arguments.end(), settings.extraArguments.begin(), settings.extraArguments.end());
   int pipeFds[2];
@@ -84,12 +96,13 @@ DaemonProcess::DaemonProcess(const DaemonSettings& settings) {
   std::FILE* out = ::fdopen(pipeFds[0], "r");
   char line[256];
   const std::string prefix = "listening on http://" + settings.listenHost + ":";
+  const std::string linksPrefix = "download links at ";
   while (std::fgets(line, sizeof line, out) != nullptr) {
     const std::string text = line;
-    if (text.starts_with(prefix)) {
-      port_ = std::stoi(text.substr(prefix.size()));
-      break;
-    }
+    if (text.starts_with(prefix)) port_ = std::stoi(text.substr(prefix.size()));
+    // "download links at URL (listening on HOST:PORT)", printed right after.
+    if (text.starts_with(linksPrefix)) downloadsPort_ = std::stoi(text.substr(text.rfind(':') + 1));
+    if (port_ != 0 && (settings.downloadsListen.empty() || downloadsPort_ != 0)) break;
   }
   std::fclose(out);  // the daemon prints nothing more on stdout
   if (port_ == 0) {
@@ -126,11 +139,11 @@ ExitResult runDaemonToExit(const std::vector<std::string>& arguments) {
   return result;
 }
 
-EventStream::EventStream(int port) {
-  thread_ = std::thread([this, port] {
+EventStream::EventStream(int port, std::string path, std::string token) {
+  thread_ = std::thread([this, port, path = std::move(path), token = std::move(token)] {
     httplib::Client client("127.0.0.1", port);
     client.set_read_timeout(std::chrono::seconds(30));
-    client.Get("/api/v1/events", [this](const char* data, std::size_t length) {
+    client.Get(path, token.empty() ? httplib::Headers{} : authorization(token), [this](const char* data, std::size_t length) {
       std::lock_guard lock(mutex_);
       parse(std::string_view(data, length));
       changed_.notify_all();

@@ -20,7 +20,8 @@
 
 namespace scanstation::test {
 
-inline constexpr const char* kOperatorToken = "operator-token-for-the-tests";
+// As a station's would be: 40 random characters (the daemon refuses short or shipped tokens).
+inline constexpr const char* kOperatorToken = "Tq7vXw2LmZ9kRb4NcY8sJd5HfA3gPe6uVt1oWi0B";
 
 struct DaemonSettings {
   std::filesystem::path dataFolder;
@@ -28,15 +29,21 @@ struct DaemonSettings {
   int retentionSeconds = 86400;
   std::size_t maxRequestBytes = 4096;
   std::string listenHost = "127.0.0.1";
-  bool apiFromNetwork = false;
-  std::string shareHost;  // [downloads] share_host; empty: download links off
-  int shareLinkSeconds = 0;  // [downloads] link_seconds; 0: the daemon's default
+  std::filesystem::path uiFolder;  // empty: the repository's ui/
+  // [downloads]: listen (e.g. "127.0.0.1:0"; empty: download links off), public_url, TLS files
+  // (none: plain HTTP behind the HTTPS proxy public_url names), link_seconds (0: the default).
+  std::string downloadsListen;
+  std::string publicUrl = "https://booth.test";
+  std::filesystem::path tlsCertificate, tlsKey;
+  int shareLinkSeconds = 0;
   std::vector<std::string> extraArguments;
   std::vector<std::pair<std::string, std::string>> environment;  // set for the daemon alone
 };
 
 // The config file's text for these settings (listening on port 0 of listenHost).
 std::string daemonConfig(const DaemonSettings& settings);
+// The operator's token in the file the config names, as a station keeps it outside systemd: mode 0600.
+void writeOperatorToken(const DaemonSettings& settings, const std::string& token = kOperatorToken);
 
 class DaemonProcess {
  public:
@@ -48,7 +55,9 @@ class DaemonProcess {
   DaemonProcess& operator=(const DaemonProcess&) = delete;
 
   bool running() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
   int port() const { return port_; }
+  int downloadsPort() const { return downloadsPort_; }  // 0 when download links are off
   httplib::Client client() const;
   // Sends `signal` and waits for the exit; the exit status (128 + signal when killed by one).
   int stop(int signal);
@@ -58,6 +67,7 @@ class DaemonProcess {
  private:
   pid_t pid_ = -1;
   int port_ = 0;
+  int downloadsPort_ = 0;
   std::filesystem::path logFile_;
 };
 
@@ -73,11 +83,13 @@ struct ReceivedEvent {
   nlohmann::json data;
 };
 
-// A client of GET /api/v1/events on a thread of its own; the constructor returns once the
-// stream is open (its "hello" has come) or could not be opened.
+// A client of the operator's event stream (GET /api/v1/operator/events: every scan's events and
+// the station's) on a thread of its own; the constructor returns once the stream is open (its
+// "hello" has come) or could not be opened. Another stream (a scan's, the public one) by its path
+// and token.
 class EventStream {
  public:
-  explicit EventStream(int port);
+  explicit EventStream(int port, std::string path = "/api/v1/operator/events", std::string token = kOperatorToken);
   ~EventStream();
   bool open() const;
 

@@ -42,4 +42,27 @@ std::string_view bearerToken(std::string_view authorization) {
   return authorization.substr(kScheme.size());
 }
 
+void FailedAttempts::forgetOld(std::int64_t nowMs) {
+  const std::int64_t windowMs = std::chrono::milliseconds(kWindow).count();
+  while (!failures_.empty() && failures_.front() + windowMs <= nowMs) failures_.pop_front();
+}
+
+bool FailedAttempts::record() {
+  const std::int64_t now = now_();
+  std::lock_guard lock(mutex_);
+  forgetOld(now);
+  failures_.push_back(now);
+  // Bounded: while locked no token is even looked at, so no failure is recorded.
+  return failures_.size() == kLimit;
+}
+
+std::chrono::seconds FailedAttempts::lockedFor() {
+  const std::int64_t now = now_();
+  std::lock_guard lock(mutex_);
+  forgetOld(now);
+  if (failures_.size() < kLimit) return std::chrono::seconds(0);
+  const std::int64_t leftMs = failures_.front() + std::chrono::milliseconds(kWindow).count() - now;
+  return std::chrono::seconds((leftMs + 999) / 1000);
+}
+
 }  // namespace scanstation::server

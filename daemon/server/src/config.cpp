@@ -1,6 +1,5 @@
 #include "scanstation/server/config.hpp"
 
-#include <arpa/inet.h>
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -15,7 +14,6 @@ namespace scanstation::server {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr std::size_t kMinimumTokenLength = 16;
 constexpr std::string_view kLogLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
 
 Status checkRigBackend(const std::string& backend) {
@@ -65,27 +63,21 @@ class SectionReader {
     if (auto ok = checkRigBackend(*v); !ok) return fail(wrong(node, key, ok.error().message));
     return resolveRigBackend(*v);
   }
-  Result<std::string> secret(const toml::node& node, const std::string& key) const {
-    auto v = text(node, key);
-    if (!v) return fail(v.error());
-    // The message never repeats the token: it may end up in a log.
-    if (v->size() < kMinimumTokenLength)
-      return fail(wrong(node, key, "too short: at least " + std::to_string(kMinimumTokenLength) + " characters"));
-    return v;
-  }
   Result<bool> boolean(const toml::node& node, const std::string& key) const {
     if (auto v = node.value<bool>(); v && node.is_boolean()) return *v;
     return fail(wrong(node, key, "expected true or false"));
   }
-  // A host name or an IP address, as a phone would be given it: no scheme, port or path.
-  Result<std::string> host(const toml::node& node, const std::string& key) const {
+  // https://HOST[:PORT], as a phone opens it: the base of the download links.
+  Result<std::string> httpsUrl(const toml::node& node, const std::string& key) const {
     auto v = text(node, key);
     if (!v) return fail(v.error());
-    // A name or an IPv4 address; a colon only in an IPv6 address (a port is not the host's).
-    in6_addr ipv6{};
-    const bool name = std::ranges::all_of(*v, [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-'; });
-    if (!(name || ::inet_pton(AF_INET6, v->c_str(), &ipv6) == 1) || v->size() > 253)
-      return fail(wrong(node, key, "'" + *v + "': expected a host name or an IP address (no http://, port or path)"));
+    constexpr std::string_view kScheme = "https://";
+    const std::string authority = v->starts_with(kScheme) ? v->substr(kScheme.size()) : "";
+    const bool plain = std::ranges::all_of(authority, [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == ':' || c == '[' || c == ']';
+    });
+    if (authority.empty() || !plain || authority.size() > 260)
+      return fail(wrong(node, key, "'" + *v + "': expected https://HOST or https://HOST:PORT (no path): download links are served over HTTPS only"));
     return v;
   }
   Result<std::string> logLevel(const toml::node& node, const std::string& key) const {
@@ -111,6 +103,16 @@ class SectionReader {
 
 using KeyReader = std::function<Status(const toml::node&, const std::string& key)>;
 
+// Keys earlier versions took, and what replaced them: a station's old config says what to change.
+const std::map<std::string, std::string> kRemovedKeys = {
+    {"server.api_from_network",
+     "removed: the kiosk's listener answers the station's own screen only; download links have a listener of their own ([downloads] listen)"},
+    {"access.operator_token",
+     "removed: the token is a secret, not config: put it in a file of mode 0600 named by access.operator_token_file, or in the "
+     "systemd credential operator-token"},
+    {"downloads.share_host", "removed: set [downloads] listen and public_url (https://HOST:PORT, as phones reach the station)"},
+};
+
 Status readSections(const toml::table& root, const std::map<std::string, std::map<std::string, KeyReader>>& sections,
                     const SectionReader& reader) {
   for (const auto& [sectionKey, sectionNode] : root) {
@@ -121,6 +123,8 @@ Status readSections(const toml::table& root, const std::map<std::string, std::ma
     for (const auto& [key, node] : *sectionNode.as_table()) {
       const std::string name = section + "." + std::string(key.str());
       const auto keyReader = known->second.find(std::string(key.str()));
+      if (const auto removed = kRemovedKeys.find(name); removed != kRemovedKeys.end())
+        return fail(reader.wrong(node, name, removed->second));
       if (keyReader == known->second.end()) {
         std::string names;
         for (const auto& [k, unused] : known->second) names += (names.empty() ? "" : ", ") + k;
@@ -132,25 +136,36 @@ Status readSections(const toml::table& root, const std::map<std::string, std::ma
   return {};
 }
 
+Status checkDownloads(const DownloadsConfig& downloads, const std::string& source) {
+  auto wrong = [&](const std::string& key, const std::string& what) {
+    return fail(ErrorCode::InvalidInput, source + ": downloads." + key + ": " + what);
+  };
+  if (!downloads.listen) {
+    if (!downloads.publicUrl.empty() || downloads.tlsCertificate || downloads.tlsKey)
+      return wrong("listen", "missing: public_url and TLS are set, but no listener for the links");
+    return {};
+  }
+  if (downloads.publicUrl.empty()) return wrong("public_url", "missing: the https:// address phones reach the links at");
+  if (downloads.tlsCertificate.has_value() != downloads.tlsKey.has_value())
+    return wrong(downloads.tlsKey ? "tls_certificate" : "tls_key", "missing: TLS needs both the certificate and its key");
+  // Without TLS of its own, the links reach phones only through an HTTPS proxy on this machine.
+  if (!downloads.tlsCertificate && !isLoopback(downloads.listen->host))
+    return wrong("listen", downloads.listen->host + " without TLS: set tls_certificate and tls_key, or listen on loopback behind an "
+                                                   "HTTPS reverse proxy (download links are never plain HTTP on the network)");
+  return {};
+}
+
 Status checkComplete(const DaemonConfig& config, const std::string& source) {
   auto missing = [&](const std::string& key) { return fail(ErrorCode::InvalidInput, source + ": " + key + ": missing"); };
   if (config.dataFolder.empty()) return missing("store.data");
   if (config.rigBackend.empty()) return missing("rig.backend");
   if (config.uiFolder.empty()) return missing("server.ui");
-  if (config.operatorToken.empty()) return missing("access.operator_token");
-  // A link to an address the daemon does not listen beyond would open nothing on a phone.
-  if (!config.shareHost.empty() && !isLoopback(config.shareHost) && isLoopback(config.listen.host))
-    return fail(ErrorCode::InvalidInput, source + ": downloads.share_host: phones are to reach the station at " + config.shareHost +
-                                             ", but it listens on " + config.listen.host +
-                                             ", which only the station itself reaches (server.listen: 0.0.0.0)");
-  // The kiosk reaches the daemon on loopback, the only address the API answers on unless it is
-  // opened to the network: a daemon listening on one other address alone would refuse it.
-  if (!config.apiFromNetwork && !isLoopback(config.listen.host) && config.listen.host != "0.0.0.0" && config.listen.host != "::" &&
-      config.listen.host != "[::]")
-    return fail(ErrorCode::InvalidInput, source + ": server.listen: on " + config.listen.host +
-                                             " alone, the station's own screen (on loopback) cannot reach the API; listen on 0.0.0.0, "
-                                             "or set server.api_from_network");
-  return {};
+  // The kiosk's listener takes scans and deletes them: the station's own browser only.
+  if (!isLoopback(config.listen.host))
+    return fail(ErrorCode::InvalidInput, source + ": server.listen: " + config.listen.host +
+                                             " is not a loopback address: this listener serves the station's own screen only; "
+                                             "download links have a listener of their own ([downloads] listen)");
+  return checkDownloads(config.downloads, source);
 }
 
 }  // namespace
@@ -206,21 +221,26 @@ Result<DaemonConfig> parseConfig(std::string_view text, const fs::path& source) 
   const std::map<std::string, std::map<std::string, KeyReader>> sections = {
       {"server",
        {{"listen", key(config.listen, method(&SectionReader::listen))},
-        {"api_from_network", key(config.apiFromNetwork, method(&SectionReader::boolean))},
         {"max_request_bytes", key(config.maxRequestBytes, integer(1024, 64 << 20))},
         {"ui", key(config.uiFolder, path)}}},
       {"store",
        {{"data", key(config.dataFolder, path)},
-        {"retention_seconds", key(config.retention, integer(1, 10LL * 365 * 24 * 3600))}}},
+        {"retention_seconds", key(config.retention, integer(1, 10LL * 365 * 24 * 3600))},
+        {"audit_retention_seconds", key(config.auditRetention, integer(3600, 10LL * 365 * 24 * 3600))}}},
       {"rig",
        {{"backend", key(config.rigBackend, method(&SectionReader::rigBackend))},
         {"definition", key(config.rigDefinition, path)},
         {"field_recordings", key(config.fieldRecordings, path)},
         {"frame_timeout_ms", key(config.frameTimeout, integer(1, 60'000))}}},
-      {"access", {{"operator_token", key(config.operatorToken, method(&SectionReader::secret))}}},
+      {"access", {{"operator_token_file", key(config.operatorTokenFile, path)}}},
       {"downloads",
-       {{"share_host", key(config.shareHost, method(&SectionReader::host))},
-        {"link_seconds", key(config.shareLinkLifetime, integer(1, 24 * 3600))}}},
+       {{"listen", key(config.downloads.listen, method(&SectionReader::listen))},
+        {"public_url", key(config.downloads.publicUrl, method(&SectionReader::httpsUrl))},
+        {"tls_certificate", key(config.downloads.tlsCertificate, path)},
+        {"tls_key", key(config.downloads.tlsKey, path)},
+        // Short: a link is as good as the files it opens, for whoever holds it.
+        {"link_seconds", key(config.downloads.linkLifetime, integer(30, 3600))},
+        {"links_per_scan", key(config.downloads.linksPerScan, integer(1, 10))}}},
       {"log", {{"level", key(config.logLevel, method(&SectionReader::logLevel))}}},
   };
   if (auto ok = readSections(root, sections, reader); !ok) return fail(ok.error());

@@ -3,8 +3,10 @@
 namespace scanstation::server {
 
 std::string toServerSentEvent(const StationEvent& event) {
-  // dump() escapes newlines inside strings, so the data is one line, as SSE needs.
-  return "id: " + std::to_string(event.id) + "\nevent: " + event.type + "\ndata: " + event.data.dump() + "\n\n";
+  // dump() escapes newlines inside strings, so the data is one line, as SSE needs; bytes that are
+  // not UTF-8 (a USB serial string, a path) become U+FFFD instead of an exception.
+  return "id: " + std::to_string(event.id) + "\nevent: " + event.type +
+         "\ndata: " + event.data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n\n";
 }
 
 void EventBus::publish(std::string type, nlohmann::json data, std::string scanId) {

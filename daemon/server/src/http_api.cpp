@@ -1,95 +1,75 @@
 #include "scanstation/server/http_api.hpp"
 
-#include <httplib.h>
-#include <sys/socket.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
-#include <limits>
-#include <map>
-#include <regex>
-#include <set>
-#include <thread>
+#include <variant>
 
 #include "scanstation/common/files.hpp"
-#include "scanstation/common/json_fields.hpp"
 #include "scanstation/common/logging.hpp"
 #include "scanstation/io/recording.hpp"
 #include "scanstation/server/access.hpp"
+#include "scanstation/server/api_requests.hpp"
 #include "scanstation/server/share_links.hpp"
 #include "scanstation/server/share_page.hpp"
+#include "scanstation/server/static_files.hpp"
+#include "scanstation/server/web_security.hpp"
 
 namespace scanstation::server {
 namespace {
 
 namespace fs = std::filesystem;
-using httplib::Request;
-using httplib::Response;
 
-// httplib gives each open connection a thread: every event stream and every idle keep-alive
-// connection holds one. Enough for the kiosk, operators and the load benchmark's 55 clients.
-constexpr std::size_t kServerThreads = 64;
 constexpr auto kEventStreamPing = std::chrono::seconds(1);
-constexpr const char* kIdPattern = "([^/]+)";
 // Where download links live: outside the API, as what a phone opens (the table's /share/ routes).
 constexpr std::string_view kSharePrefix = "/share/";
-constexpr const char* kGarmentIdPattern = "([^/.]+)";  // no dot: {gid}.glb is a path of its own
 
-// httplib 0.11 listens with a backlog of 5: a burst of new connections (clients reconnecting
-// after a keep-alive ends, a kiosk and its viewers at once) overflows it, and each connection
-// dropped from it costs its client a 1 s SYN retry. The listening socket is protected in
-// httplib::Server, so a subclass widens the backlog once the socket is bound.
-class StationServer : public httplib::Server {
- public:
-  void widenBacklog() { ::listen(svr_sock_, kListenBacklog); }
+// The kiosk's listener: the station's browser, its viewers and tools, each connection on a thread
+// of its own (a garment fit or an event stream may hold one for long).
+constexpr unsigned kKioskConnections = 128;
+constexpr unsigned kKioskIdleSeconds = 30;
+constexpr std::size_t kKioskConnectionMemory = 64 * 1024;
+// The download links' listener: phones on the shop's network, served from a small epoll pool, a few
+// connections per address, a short idle timeout; a slow or hostile client costs a slot, not a thread.
+constexpr unsigned kDownloadsConnections = 64;
+constexpr unsigned kDownloadsPerAddress = 4;
+constexpr unsigned kDownloadsThreads = 2;
+constexpr unsigned kDownloadsIdleSeconds = 10;
+constexpr std::size_t kDownloadsConnectionMemory = 16 * 1024;
 
- private:
-  static constexpr int kListenBacklog = 256;
-};
+enum class Listener { Kiosk, Downloads };
 
-struct HttpError {
-  int status = 500;
-  std::string code;
-  std::string message;
-};
+// JSON as sent: text the daemon did not write (a USB serial, a file name) may hold bytes that are
+// not UTF-8, which become U+FFFD instead of an exception.
+std::string jsonText(const nlohmann::json& value) { return value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
 
-void sendJson(Response& res, int status, const nlohmann::json& body) {
-  res.status = status;
-  res.set_content(body.dump(), "application/json");
+HttpResponse jsonResponse(int status, const nlohmann::json& body) {
+  HttpResponse response;
+  response.status = status;
+  response.setContent(jsonText(body), "application/json");
+  return response;
 }
 
-void sendError(Response& res, const HttpError& error) {
-  sendJson(res, error.status, {{"error", {{"code", error.code}, {"message", error.message}}}});
-  if (error.status == 401) res.set_header("WWW-Authenticate", "Bearer");
+HttpResponse errorResponse(const HttpError& error) {
+  HttpResponse response = jsonResponse(error.status, {{"error", {{"code", error.code}, {"message", error.message}}}});
+  if (error.status == 401) response.setHeader("WWW-Authenticate", "Bearer");
+  return response;
 }
 
-// A path as the log may keep it: a download link's secret is as good as the files it opens, and
-// only digests of it are kept.
-std::string loggablePath(const std::string& path) {
-  if (!path.starts_with(kSharePrefix)) return path;
-  const std::size_t end = path.find('/', kSharePrefix.size());
-  return std::string(kSharePrefix) + "<link>" + (end == std::string::npos ? std::string() : path.substr(end));
-}
-
+// An error of the daemon's own: the request's fault as 4xx with its message; anything else a 500
+// that says no more than that (its message may name the data folder's paths), logged in full.
 HttpError httpError(const Error& error) {
   switch (error.code) {
     case ErrorCode::NotFound: return {404, "not_found", error.message};
     case ErrorCode::InvalidState: return {409, "conflict", error.message};
     case ErrorCode::InvalidInput: return {400, "bad_request", error.message};
-    default: return {500, "internal", error.message};
-  }
-}
-
-// What httplib answers on its own (no route, a body over the limit, a request it cannot
-// parse), in the API's error form.
-HttpError statusError(int status, const Request& req) {
-  switch (status) {
-    case 400: return {400, "bad_request", "the request could not be parsed"};
-    case 404: return {404, "not_found", "no such resource: " + req.path};
-    case 413: return {413, "payload_too_large", "the request's body is over this station's limit"};
-    case 414: return {414, "uri_too_long", "the request's URI is too long"};
-    default: return {status, "http_" + std::to_string(status), "request failed with status " + std::to_string(status)};
+    default:
+      logger("http")->error("{}", error.message);
+      return {500, "internal", "the request failed inside the daemon; the station's log has the details"};
   }
 }
 
@@ -101,109 +81,38 @@ HttpError garmentError(const Error& error) {
   return httpError(error);
 }
 
-// [x, y], or nothing when it is not a pair of numbers (the caller says where it was).
-std::optional<body::Point2> pointFromJson(const nlohmann::json& p) {
-  const auto coordinate = [&](std::size_t i) { return p[i].is_number() && std::abs(p[i].get<double>()) <= double(std::numeric_limits<float>::max()); };
-  if (!p.is_array() || p.size() != 2 || !coordinate(0) || !coordinate(1)) return std::nullopt;
-  return body::Point2(p[0].get<float>(), p[1].get<float>());
-}
-
-Result<std::vector<body::Point2>> strokeFromJson(const std::string& edge, const nlohmann::json& points) {
-  const std::string what = "strokes." + edge + ": must be a list of points [x, y] (front view, mm)";
-  if (!points.is_array() || points.empty()) return fail(ErrorCode::InvalidInput, what);
-  std::vector<body::Point2> stroke;
-  for (const nlohmann::json& p : points) {
-    auto point = pointFromJson(p);
-    if (!point) return fail(ErrorCode::InvalidInput, what);
-    stroke.push_back(*point);
-  }
-  return stroke;
-}
-
-// A strokes document ("scanstation-strokes"), checked by the garment core, which names where in it a fault is.
-Result<garment::Sketch> sketchFromJson(const nlohmann::json& document) {
-  if (!document.is_object())
-    return fail(ErrorCode::InvalidInput, "strokes: must be a strokes document {\"format\": \"scanstation-strokes\", \"version\": 1, ...}");
-  auto sketch = garment::parseSketch(document.dump());
-  // Whatever the core calls it (an unknown version is Unsupported), a document it refuses is a malformed request.
-  if (!sketch) return fail(ErrorCode::InvalidInput, "strokes: " + sketch.error().message);
-  return sketch;
-}
-
-// [{"curve": I, "point": K, "to": [x, y]}, ...]
-Result<std::vector<ControlMove>> movesFromJson(const nlohmann::json& moves) {
-  const std::string what = "must be a list of {\"curve\": INDEX, \"point\": INDEX, \"to\": [x, y]}";
-  if (!moves.is_array()) return fail(ErrorCode::InvalidInput, "moves: " + what);
-  std::vector<ControlMove> out;
-  for (std::size_t i = 0; i < moves.size(); ++i) {
-    const nlohmann::json& m = moves[i];
-    const std::string where = "moves[" + std::to_string(i) + "]: ";
-    if (!m.is_object() || m.size() != 3 || !m.contains("curve") || !m.contains("point") || !m.contains("to"))
-      return fail(ErrorCode::InvalidInput, where + what);
-    if (!m["curve"].is_number_unsigned() || !m["point"].is_number_unsigned())
-      return fail(ErrorCode::InvalidInput, where + "curve and point must be indices (whole numbers from 0)");
-    auto to = pointFromJson(m["to"]);
-    if (!to) return fail(ErrorCode::InvalidInput, where + "to: must be a point [x, y] (front view, mm)");
-    out.push_back({m["curve"].get<std::size_t>(), m["point"].get<std::size_t>(), *to});
-  }
-  return out;
-}
-
-// Which garments a request's body may describe: a new one of either kind (where "strokes" without
-// a pattern is a sketch's strokes document), or a change of an existing one (where it is length strokes).
-enum class GarmentBody { New, Change };
-
-// {"pattern": NAME, "params": {NAME: NUMBER}, "strokes": {EDGE: [[x, y], ...]}, "over": GID} for a
-// pattern garment; {"strokes": DOCUMENT, "moves": [...], "tension": T, "density": D, "over": GID}
-// for a sketched one; "colour": "#rrggbb" or null for either. Each field optional here (the handler
-// and the service say which they need); a malformed one is a 400.
-Result<GarmentRequest> garmentRequestFromJson(const std::string& text, GarmentBody kind) {
-  auto parsed = parseJson(text);
-  if (!parsed) return fail(parsed.error().context("the body"));
-  const nlohmann::json& body = *parsed;
-  if (!body.is_object())
-    return fail(ErrorCode::InvalidInput, "the body must be a JSON object: {\"pattern\": NAME, \"params\": {...}} or {\"strokes\": {...}}");
-  const bool sketchDocument = kind == GarmentBody::New && !body.contains("pattern");
-  GarmentRequest request;
-  for (const auto& [key, value] : body.items()) {
-    if (key == "pattern" || key == "over") {
-      if (!value.is_string()) return fail(ErrorCode::InvalidInput, key + ": must be a string");
-      (key == "pattern" ? request.pattern : request.over) = value.get<std::string>();
-    } else if (key == "params") {
-      if (!value.is_object()) return fail(ErrorCode::InvalidInput, "params: must be an object of numbers");
-      for (const auto& [name, number] : value.items()) {
-        if (!number.is_number()) return fail(ErrorCode::InvalidInput, "params." + name + ": must be a number");
-        request.parameters[name] = number.get<float>();
-      }
-    } else if (key == "strokes" && sketchDocument) {
-      auto sketch = sketchFromJson(value);
-      if (!sketch) return fail(sketch.error());
-      request.sketch = std::move(*sketch);
-    } else if (key == "strokes") {
-      if (!value.is_object()) return fail(ErrorCode::InvalidInput, "strokes: must be an object, edge -> points");
-      for (const auto& [edge, points] : value.items()) {
-        auto stroke = strokeFromJson(edge, points);
-        if (!stroke) return fail(stroke.error());
-        request.strokes[edge] = std::move(*stroke);
-      }
-    } else if (key == "moves") {
-      auto moves = movesFromJson(value);
-      if (!moves) return fail(moves.error());
-      request.moves = std::move(*moves);
-    } else if (key == "colour") {
-      // A colour of its own, or null: its pattern's own again.
-      if (!value.is_null() && !(value.is_string() && linearColour(value.get<std::string>())))
-        return fail(ErrorCode::InvalidInput, "colour: must be \"#rrggbb\" (sRGB, as CSS writes it) or null (the pattern's own)");
-      request.colour = value.is_null() ? "" : value.get<std::string>();
-    } else if (key == "tension" || key == "density") {
-      if (!value.is_number()) return fail(ErrorCode::InvalidInput, key + ": must be a number");
-      (key == "tension" ? request.tension : request.density) = value.get<float>();
-    } else {
-      return fail(ErrorCode::InvalidInput, "unknown field '" + key +
-                                               "' (a garment takes pattern, params, strokes, over, colour; a sketched one strokes, moves, tension, density, over, colour)");
+// A path of the table ("/api/v1/scans/{id}/garments/{gid}.glb") against a request's, segment by
+// segment: a placeholder takes one segment's text between its prefix and suffix, never a '/' or a
+// '.' (ids are hex). No regular expression: a long hostile path costs a linear scan.
+bool matchPath(std::string_view pattern, std::string_view path, std::vector<std::string>& captures) {
+  captures.clear();
+  while (!pattern.empty() || !path.empty()) {
+    if (pattern.empty() || path.empty() || pattern.front() != '/' || path.front() != '/') return false;
+    pattern.remove_prefix(1);
+    path.remove_prefix(1);
+    const std::string_view want = pattern.substr(0, pattern.find('/'));
+    const std::string_view have = path.substr(0, path.find('/'));
+    pattern.remove_prefix(want.size());
+    path.remove_prefix(have.size());
+    const std::size_t open = want.find('{'), close = want.find('}');
+    if (open == std::string_view::npos) {
+      if (want != have) return false;
+      continue;
     }
+    const std::string_view prefix = want.substr(0, open), suffix = want.substr(close + 1);
+    if (have.size() <= prefix.size() + suffix.size() || !have.starts_with(prefix) || !have.ends_with(suffix)) return false;
+    const std::string_view value = have.substr(prefix.size(), have.size() - prefix.size() - suffix.size());
+    if (value.find('.') != std::string_view::npos) return false;
+    captures.emplace_back(value);
   }
-  return request;
+  return true;
+}
+
+std::string timing(std::chrono::steady_clock::time_point started) {
+  char text[48];
+  std::snprintf(text, sizeof text, "handler;dur=%.1f",
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count());
+  return text;
 }
 
 // Who is calling, once the route's access check passed.
@@ -217,7 +126,7 @@ struct Caller {
 }  // namespace
 
 struct HttpApi::Impl {
-  using Handler = void (Impl::*)(const Request&, Response&, const Caller&);
+  using Handler = HttpResponse (Impl::*)(const HttpRequest&, const Caller&);
   struct Route {
     EndpointInfo info;
     Handler handle;
@@ -228,23 +137,42 @@ struct HttpApi::Impl {
   GarmentService& garments;
   Store& store;
   EventBus& events;
-  StationServer server;
-  int port = 0;
-  std::thread listener;
-
   ShareLinks shares;
+  StaticFiles ui;
+  FailedAttempts wrongTokens;
+  std::vector<std::string> downloadsAuthorities;  // the Host a link's URL names; none: any
+  std::unique_ptr<HttpServer> kiosk;
+  std::unique_ptr<HttpServer> downloads;
+  int kioskPort = 0;
 
-  Impl(HttpOptions o, ScanService& s, GarmentService& g, Store& st, EventBus& e)
-      : options(std::move(o)), scans(s), garments(g), store(st), events(e), shares(options.shareLinkLifetime, unixMillisecondsNow) {}
+  Impl(HttpOptions o, ScanService& s, GarmentService& g, Store& st, EventBus& e, StaticFiles files)
+      : options(std::move(o)),
+        scans(s),
+        garments(g),
+        store(st),
+        events(e),
+        shares(options.downloads.linkLifetime, options.downloads.linksPerScan, unixMillisecondsNow),
+        ui(std::move(files)),
+        wrongTokens(unixMillisecondsNow) {
+    // With TLS of its own the listener is on the network, where a page of another name may point
+    // at it (DNS rebinding); behind a reverse proxy it is on loopback, and the proxy names the host.
+    if (options.downloads.enabled() && options.tls) {
+      std::string authority = options.downloads.publicUrl.substr(std::string_view("https://").size());
+      std::ranges::transform(authority, authority.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+      downloadsAuthorities.push_back(authority);
+      if (!authority.ends_with(":443") && authority.find(':') == std::string::npos) downloadsAuthorities.push_back(authority + ":443");
+    }
+  }
 
   // The one table of the API: every endpoint, who may call it, what answers it.
   static const std::vector<Route>& routes() {
     static const std::vector<Route> table = {
         {{"GET", "/api/v1/status", Access::Public}, &Impl::getStatus},
-        {{"GET", "/api/v1/events", Access::Public}, &Impl::getEvents},
+        {{"GET", "/api/v1/events", Access::Public}, &Impl::getStationEvents},
         {{"POST", "/api/v1/scans", Access::Public}, &Impl::postScan},
         {{"GET", "/api/v1/scans/{id}", Access::ScanOwner}, &Impl::getScan},
         {{"DELETE", "/api/v1/scans/{id}", Access::ScanOwner}, &Impl::deleteScan},
+        {{"GET", "/api/v1/scans/{id}/events", Access::ScanOwner}, &Impl::getScanEvents},
         {{"GET", "/api/v1/scans/{id}/measurements", Access::ScanOwner}, &Impl::getMeasurements},
         {{"GET", "/api/v1/scans/{id}/body.glb", Access::ScanOwner}, &Impl::getBodyGlb},
         {{"GET", "/api/v1/garments", Access::Public}, &Impl::getGarmentLibrary},
@@ -258,6 +186,7 @@ struct HttpApi::Impl {
         {{"GET", "/api/v1/scans/{id}/scene.obj", Access::ScanOwner}, &Impl::getSceneObj},
         {{"GET", "/api/v1/scans/{id}/scene.mtl", Access::ScanOwner}, &Impl::getSceneMtl},
         {{"POST", "/api/v1/scans/{id}/share", Access::ScanOwner}, &Impl::postShare},
+        {{"DELETE", "/api/v1/scans/{id}/share", Access::ScanOwner}, &Impl::deleteShares},
         {{"GET", "/share/{token}", Access::ShareLink}, &Impl::getSharePage},
         {{"GET", "/share/{token}/scene.glb", Access::ShareLink}, &Impl::getSceneGlb},
         {{"GET", "/share/{token}/scene.obj", Access::ShareLink}, &Impl::getSceneObj},
@@ -267,79 +196,106 @@ struct HttpApi::Impl {
         {{"DELETE", "/api/v1/operator/scans", Access::Operator}, &Impl::deleteAllScans},
         {{"POST", "/api/v1/operator/test-scan", Access::Operator}, &Impl::postTestScan},
         {{"GET", "/api/v1/operator/audit", Access::Operator}, &Impl::getAudit},
+        {{"GET", "/api/v1/operator/events", Access::Operator}, &Impl::getAllEvents},
     };
     return table;
   }
 
-  static std::string routePattern(const std::string& path) {
-    std::string pattern = std::regex_replace(path, std::regex(R"(\{gid\})"), kGarmentIdPattern);
-    pattern = std::regex_replace(pattern, std::regex(R"(\{(id|token)\})"), kIdPattern);
-    return std::regex_replace(pattern, std::regex(R"(\.)"), R"(\.)");
-  }
+  static Listener listenerOf(const Route& route) { return route.info.access == Access::ShareLink ? Listener::Downloads : Listener::Kiosk; }
 
-  void addRoutes() {
-    std::map<std::string, std::set<std::string>> methodsOfPath;
-    for (const Route& route : routes()) {
-      methodsOfPath[route.info.path].insert(route.info.method);
-      auto handler = [this, &route](const Request& req, Response& res) { dispatch(route, req, res); };
-      const std::string pattern = routePattern(route.info.path);
-      if (route.info.method == "GET") server.Get(pattern, handler);
-      if (route.info.method == "POST") server.Post(pattern, handler);
-      if (route.info.method == "PATCH") server.Patch(pattern, handler);
-      if (route.info.method == "DELETE") server.Delete(pattern, handler);
-    }
-    // A known path with a method it does not take: 405, and the methods it does take.
-    for (const auto& [path, methods] : methodsOfPath) {
-      std::string allowed;
-      for (const std::string& m : methods) allowed += (allowed.empty() ? "" : ", ") + m;
-      auto refuse = [allowed](const Request& req, Response& res) {
-        sendError(res, {405, "method_not_allowed", req.method + " is not allowed here (allowed: " + allowed + ")"});
-        res.set_header("Allow", allowed);
-      };
-      const std::string pattern = routePattern(path);
-      if (!methods.contains("GET")) server.Get(pattern, refuse);
-      if (!methods.contains("POST")) server.Post(pattern, refuse);
-      if (!methods.contains("PATCH")) server.Patch(pattern, refuse);
-      if (!methods.contains("DELETE")) server.Delete(pattern, refuse);
-      server.Put(pattern, refuse);
-    }
-  }
-
-  void dispatch(const Route& route, const Request& req, Response& res) {
-    Caller caller;
-    if (req.matches.size() > 1) caller.scanId = req.matches[1];
-    if (req.matches.size() > 2) caller.garmentId = req.matches[2];
+  HttpResponse serve(Listener listener, const HttpRequest& request) {
     const auto started = std::chrono::steady_clock::now();
-    if (auto denied = authorize(route.info.access, req, caller)) sendError(res, *denied);
-    else (this->*route.handle)(req, res, caller);
-    if (route.info.access == Access::ShareLink && res.status >= 400) asProblemPage(res);
+    HttpResponse response = answer(listener, request);
+    addSecurityHeaders(response, request.overTls);
     // What the daemon itself took, waiting for a garment being fitted included: the UI's latency
     // figures (and a browser's developer tools) tell it apart from the network and the page.
-    char timing[48];
-    std::snprintf(timing, sizeof timing, "handler;dur=%.1f",
-                  std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count());
-    res.set_header("Server-Timing", timing);
+    response.setHeader("Server-Timing", timing(started));
+    return response;
   }
 
-  bool isOperator(std::string_view token) const {
-    return !token.empty() && constantTimeEquals(token, options.operatorToken);
+  HttpResponse answer(Listener listener, const HttpRequest& request) {
+    const auto refused = listener == Listener::Kiosk ? checkKioskRequest(request, kioskPort)
+                                                     : checkDownloadsRequest(request, downloadsAuthorities);
+    if (refused) return listener == Listener::Kiosk ? errorResponse(*refused) : asProblemPage(errorResponse(*refused));
+    const std::string method = request.method == "HEAD" ? "GET" : request.method;
+    std::string allowed;
+    std::vector<std::string> captures;
+    for (const Route& route : routes()) {
+      if (listenerOf(route) != listener || !matchPath(route.info.path, request.path, captures)) continue;
+      if (route.info.method != method) {
+        allowed += (allowed.empty() ? "" : ", ") + route.info.method;
+        continue;
+      }
+      return call(route, request, captures);
+    }
+    // A known path with a method it does not take: 405, and the methods it does take.
+    if (!allowed.empty()) {
+      HttpResponse response = errorResponse({405, "method_not_allowed", "this method is not allowed here (allowed: " + allowed + ")"});
+      response.setHeader("Allow", allowed);
+      return response;
+    }
+    if (listener == Listener::Downloads) return asProblemPage(errorResponse({404, "not_found", "There is no such download link."}));
+    if (request.path.starts_with("/api/")) return errorResponse({404, "not_found", "no such endpoint (the API: docs/api/openapi.json)"});
+    if (method != "GET") {
+      HttpResponse response = errorResponse({405, "method_not_allowed", "the UI's files take GET only"});
+      response.setHeader("Allow", "GET");
+      return response;
+    }
+    if (auto file = ui.open(request.path)) return std::move(*file);
+    return errorResponse({404, "not_found", "no such page or file"});
   }
 
-  std::optional<HttpError> authorize(Access access, const Request& req, Caller& caller) const {
+  HttpResponse call(const Route& route, const HttpRequest& request, const std::vector<std::string>& captures) {
+    Caller caller;
+    if (!captures.empty()) caller.scanId = captures[0];
+    if (captures.size() > 1) caller.garmentId = captures[1];
+    if (auto denied = authorize(route.info.access, request, caller)) {
+      HttpResponse response = errorResponse(*denied);
+      return route.info.access == Access::ShareLink ? asProblemPage(std::move(response)) : response;
+    }
+    HttpResponse response = (this->*route.handle)(request, caller);
+    if (route.info.access == Access::ShareLink && response.status >= 400) return asProblemPage(std::move(response));
+    if (response.status < 400) auditRead(route, caller);
+    return response;
+  }
+
+  // Staff reading a customer's scan, and a phone taking a file by a link: each in the audit log.
+  void auditRead(const Route& route, const Caller& caller) {
+    std::string action;
+    if (caller.actor == "operator" && route.info.method == "GET" && route.info.access == Access::ScanOwner) action = "staff-read";
+    if (caller.actor == "operator" && route.info.path == "/api/v1/operator/scans" && route.info.method == "GET") action = "staff-read";
+    if (caller.actor == "share-link" && route.info.path != "/share/{token}") action = "share-download";
+    if (action.empty() || route.info.path.ends_with("/events")) return;
+    const std::string detail = route.info.path.substr(route.info.path.rfind('/') + 1);
+    if (auto ok = store.audit({unixMillisecondsNow(), caller.actor, action, caller.scanId, detail}); !ok)
+      logger("http")->error("audit: {}", ok.error().message);
+  }
+
+  bool isOperator(std::string_view token) const { return !token.empty() && constantTimeEquals(token, options.operatorToken); }
+
+  std::optional<HttpError> authorize(Access access, const HttpRequest& req, Caller& caller) {
     caller.actor = "public";
     if (access == Access::Public) return std::nullopt;
     if (access == Access::ShareLink) return openShareLink(caller);
-    const std::string header = req.get_header_value("Authorization");
-    const std::string_view token = bearerToken(header);
-    if (token.empty())
-      return HttpError{401, "unauthorized", "this needs a token: Authorization: Bearer <token>"};
+    const std::string_view token = bearerToken(req.header("authorization"));
+    if (token.empty()) return HttpError{401, "unauthorized", "this needs a token: Authorization: Bearer <token>"};
+    // Guessing is slowed for every token at once: a customer's is as good as a scan's data.
+    if (const auto wait = wrongTokens.lockedFor(); wait.count() > 0)
+      return HttpError{429, "too_many_attempts", "too many wrong tokens: try again in " + std::to_string(wait.count()) + " s"};
     if (isOperator(token)) {
       caller.actor = "operator";
       return std::nullopt;
     }
     auto scan = store.scanOfToken(tokenDigest(token));
     if (!scan) return httpError(scan.error());
-    if (!*scan) return HttpError{401, "unauthorized", "the token is not valid (wrong, or its scan was deleted)"};
+    if (!*scan) {
+      const bool nowLocked = wrongTokens.record();
+      if (auto ok = store.audit({unixMillisecondsNow(), "public", nowLocked ? "tokens-locked" : "token-refused", caller.scanId,
+                                 access == Access::Operator ? "operator endpoint" : "scan endpoint"});
+          !ok)
+        logger("http")->error("audit: {}", ok.error().message);
+      return HttpError{401, "unauthorized", "the token is not valid (wrong, or its scan was deleted)"};
+    }
     if (access == Access::Operator)
       return HttpError{403, "forbidden", "this needs the operator's token; a customer's token does not open it"};
     if (**scan != caller.scanId) return HttpError{403, "forbidden", "this token is for another scan"};
@@ -354,7 +310,7 @@ struct HttpApi::Impl {
     if (!scan) return httpError(scan.error());
     if (!*scan)
       return HttpError{404, "not_found", "This download link has ended. A link works for " + durationText(shares.lifetime()) +
-                                             ", and ends when its scan is deleted or the station restarts."};
+                                             ", and ends when the customer finishes, when the scan is deleted, or when the station restarts."};
     caller.scanId = (*scan)->id;
     caller.actor = "share-link";
     caller.linkEndsAtMs = link->expiresAtMs;
@@ -362,45 +318,47 @@ struct HttpApi::Impl {
   }
 
   // A phone opened the link: an error reads as a page, not as the API's JSON.
-  static void asProblemPage(Response& res) {
-    std::string message = "The station could not answer (" + std::to_string(res.status) + ").";
-    try {
-      message = nlohmann::json::parse(res.body).at("error").at("message").get<std::string>();
-    } catch (const nlohmann::json::exception&) {
-    }
-    const char* title = res.status == 404 ? "This link has ended" : res.status == 409 ? "Your scan is not ready" : "Something went wrong";
-    res.set_content(shareProblemPage(title, message), "text/html; charset=utf-8");
+  static HttpResponse asProblemPage(HttpResponse response) {
+    std::string message = "The station could not answer (" + std::to_string(response.status) + ").";
+    const nlohmann::json error = nlohmann::json::parse(response.body, nullptr, false);
+    if (error.is_object() && error.contains("error") && error["error"].value("message", nlohmann::json()).is_string())
+      message = error["error"]["message"].get<std::string>();
+    const char* title = response.status == 404 ? "This link has ended" : response.status == 409 ? "Your scan is not ready" : "Something went wrong";
+    const SharePageText page = shareProblemPage(title, message);
+    response.setContent(page.html, "text/html; charset=utf-8");
+    response.setHeader("Content-Security-Policy", page.contentSecurityPolicy);
+    return response;
   }
 
   // The scan of the path, or the error that answers the request instead.
-  std::optional<ScanRecord> findScan(const Caller& caller, Response& res) const {
+  Result<ScanRecord> findScan(const Caller& caller) const {
     auto scan = store.findScan(caller.scanId);
-    if (!scan) {
-      sendError(res, httpError(scan.error()));
-      return std::nullopt;
-    }
-    if (!*scan) sendError(res, {404, "not_found", "no scan " + caller.scanId});
-    return *scan;
+    if (!scan) return fail(scan.error());
+    if (!*scan) return fail(ErrorCode::NotFound, "no scan " + caller.scanId);
+    return **scan;
   }
 
   // A ready scan of the path; anything earlier has no complete file to give.
-  std::optional<ScanRecord> findReadyScan(const Caller& caller, Response& res) const {
-    auto scan = findScan(caller, res);
-    if (!scan || scan->state == ScanState::Ready) return scan;
-    sendError(res, {409, "not_ready", "scan " + scan->id + " is " + std::string(toString(scan->state)) +
-                                          (scan->state == ScanState::Failed ? ": " + scan->failure : "")});
-    return std::nullopt;
+  std::variant<ScanRecord, HttpResponse> findReadyScan(const Caller& caller) const {
+    auto scan = findScan(caller);
+    if (!scan) return errorResponse(httpError(scan.error()));
+    if (scan->state == ScanState::Ready) return *scan;
+    return errorResponse({409, "not_ready", "scan " + scan->id + " is " + std::string(toString(scan->state)) +
+                                                (scan->state == ScanState::Failed ? ": " + scan->failure : "")});
   }
 
-  void sendScanFile(const Caller& caller, Response& res, const fs::path& relative, const char* contentType) {
-    auto scan = findReadyScan(caller, res);
-    if (!scan) return;
-    auto bytes = readFile(store.scanFolder(scan->id) / relative);
-    if (!bytes) return sendError(res, httpError(bytes.error()));
-    res.set_content(std::move(*bytes), contentType);
+  HttpResponse sendScanFile(const Caller& caller, const fs::path& relative, const char* contentType) {
+    auto scan = findReadyScan(caller);
+    if (auto* refused = std::get_if<HttpResponse>(&scan)) return std::move(*refused);
+    auto bytes = readFile(store.scanFolder(std::get<ScanRecord>(scan).id) / relative);
+    // A ready scan's file that cannot be read is the station's fault, whatever the reason.
+    if (!bytes) return errorResponse(httpError(Error{ErrorCode::Io, bytes.error().message}));
+    HttpResponse response;
+    response.setContent(std::move(*bytes), contentType);
+    return response;
   }
 
-  void getStatus(const Request&, Response& res, const Caller&) {
+  HttpResponse getStatus(const HttpRequest&, const Caller&) {
     const StationSnapshot station = scans.snapshot();
     nlohmann::json heads = nlohmann::json::array();
     std::size_t connected = 0;
@@ -408,8 +366,8 @@ struct HttpApi::Impl {
       heads.push_back({{"id", head.id}, {"serial", head.serial}, {"connected", head.connected}, {"status", head.status}});
       connected += head.connected;
     }
-    sendJson(res, 200,
-             {{"station", {{"state", station.current ? "busy" : "idle"}}},
+    return jsonResponse(
+        200, {{"station", {{"state", station.current ? "busy" : "idle"}}},
               {"rig",
                {{"name", station.rigName},
                 {"backend", station.rigBackend.starts_with("sim:") ? "simulated" : "hardware"},
@@ -418,226 +376,315 @@ struct HttpApi::Impl {
                 {"heads", heads},
                 {"groups", station.schedule}}},
               {"store", {{"retention_seconds", station.retention.count()}}},
-              {"downloads", {{"share", !options.shareHost.empty()}, {"link_seconds", shares.lifetime().count()}}},
+              {"downloads", {{"share", options.downloads.enabled()}, {"link_seconds", shares.lifetime().count()}}},
               {"current_scan", station.current ? scanToJson(*station.current) : nlohmann::json(nullptr)},
-              {"versions",
-               {{"scanstation", SCANSTATION_VERSION}, {"api", "v1"}, {"recording_format", kRecordingVersion}}}});
+              {"versions", {{"scanstation", SCANSTATION_VERSION}, {"api", "v1"}, {"recording_format", kRecordingVersion}}}});
   }
 
-  void getEvents(const Request& req, Response& res, const Caller&) {
-    // Resumes after the last event the client saw, if it says (a reconnecting EventSource does).
+  // Server-Sent Events of the bus that `belongs` passes, resuming after the client's Last-Event-ID;
+  // the stream ends after an event that `ends` says is the last of it.
+  HttpResponse streamEvents(const HttpRequest& req, std::function<bool(const StationEvent&)> belongs,
+                            std::function<bool(const StationEvent&)> ends) {
     std::uint64_t after = events.lastId();
-    if (const std::string last = req.get_header_value("Last-Event-ID"); !last.empty()) {
-      try {
-        after = std::stoull(last);
-      } catch (const std::exception&) {
-        return sendError(res, {400, "bad_request", "Last-Event-ID: '" + last + "' is not an event id"});
-      }
+    if (const std::string& last = req.header("last-event-id"); !last.empty()) {
+      const auto [end, ec] = std::from_chars(last.data(), last.data() + last.size(), after);
+      if (ec != std::errc() || end != last.data() + last.size())
+        return errorResponse({400, "bad_request", "Last-Event-ID: not an event id (a whole number)"});
     }
-    res.set_header("Cache-Control", "no-cache");
-    auto lastSent = std::make_shared<std::uint64_t>(after);
-    auto greeted = std::make_shared<bool>(false);
-    res.set_chunked_content_provider("text/event-stream", [this, lastSent, greeted](std::size_t, httplib::DataSink& sink) {
-      if (!*greeted) {
+    struct State {
+      std::uint64_t lastSent;
+      bool greeted = false, done = false;
+    };
+    auto state = std::make_shared<State>(State{after});
+    HttpResponse response;
+    response.setHeader("Content-Type", "text/event-stream");
+    response.setHeader("Cache-Control", "no-store");
+    response.stream = [this, state, belongs = std::move(belongs), ends = std::move(ends)]() -> std::optional<std::string> {
+      if (!state->greeted) {
         // The stream is open from here: a client may wait for this before it acts.
-        *greeted = true;
-        const std::string hello = "retry: 2000\nevent: hello\ndata: " +
-                                  nlohmann::json{{"last_id", *lastSent}}.dump() + "\n\n";
-        return sink.write(hello.data(), hello.size());
+        state->greeted = true;
+        return "retry: 2000\nevent: hello\ndata: " + jsonText({{"last_id", state->lastSent}}) + "\n\n";
       }
-      const auto batch = events.waitAfter(*lastSent, kEventStreamPing);
-      if (events.closed()) {
-        sink.done();
-        return true;
-      }
-      // A comment line when nothing happened: it finds clients that went away.
-      if (batch.empty()) return sink.write(": ping\n\n", 8);
+      if (state->done || events.closed()) return std::nullopt;
+      const auto batch = events.waitAfter(state->lastSent, kEventStreamPing);
+      if (events.closed()) return std::nullopt;
+      std::string text;
       for (const StationEvent& event : batch) {
-        const std::string text = toServerSentEvent(event);
-        if (!sink.write(text.data(), text.size())) return false;
-        *lastSent = event.id;
+        state->lastSent = event.id;
+        if (!belongs(event)) continue;
+        text += toServerSentEvent(event);
+        if (ends(event)) {
+          state->done = true;
+          break;
+        }
       }
-      return true;
-    });
+      // A comment line when nothing of this stream's happened: it finds clients that went away.
+      return text.empty() ? std::string(": ping\n\n") : text;
+    };
+    return response;
   }
 
-  void postScan(const Request& req, Response& res, const Caller&) {
-    const nlohmann::json body = nlohmann::json::parse(req.body, nullptr, false);
-    if (body.is_discarded() || !body.is_object())
-      return sendError(res, {400, "bad_request", "the body must be a JSON object: {\"consent\": true}"});
-    if (!body.contains("consent") || body["consent"] != true)
-      return sendError(res, {400, "consent_required",
-                             "consent: must be true: the customer agrees to be scanned and to the data being kept "
-                             "until deleted or expired"});
-    startScan(res, ScanKind::Customer, "customer");
+  // The station's own events only (the rig, busy or idle): the kiosk's screen before a scan is its.
+  HttpResponse getStationEvents(const HttpRequest& req, const Caller&) {
+    return streamEvents(req, [](const StationEvent& e) { return e.scanId.empty(); }, [](const StationEvent&) { return false; });
   }
 
-  void postTestScan(const Request&, Response& res, const Caller&) { startScan(res, ScanKind::Test, "operator"); }
+  // One scan's events, for its customer's screen; it ends with the scan's deletion.
+  HttpResponse getScanEvents(const HttpRequest& req, const Caller& caller) {
+    const std::string id = caller.scanId;
+    return streamEvents(
+        req, [id](const StationEvent& e) { return e.scanId == id; },
+        [](const StationEvent& e) { return e.type == "scan" && e.data.value("state", "") == "deleted"; });
+  }
 
-  void startScan(Response& res, ScanKind kind, const std::string& actor) {
+  // Everything, for the staff's screen.
+  HttpResponse getAllEvents(const HttpRequest& req, const Caller&) {
+    return streamEvents(req, [](const StationEvent&) { return true; }, [](const StationEvent&) { return false; });
+  }
+
+  HttpResponse postScan(const HttpRequest& req, const Caller&) {
+    auto body = scanStartFromJson(req.body);
+    if (!body) return errorResponse(httpError(body.error()));
+    if (!body->consent)
+      return errorResponse({400, "consent_required",
+                            "consent: must be true: the customer agrees to be scanned and to the data being kept "
+                            "until deleted or expired"});
+    return startScan(ScanKind::Customer, "customer");
+  }
+
+  HttpResponse postTestScan(const HttpRequest& req, const Caller&) {
+    auto body = testScanFromJson(req.body);
+    if (!body) return errorResponse(httpError(body.error()));
+    return startScan(ScanKind::Test, "operator");
+  }
+
+  HttpResponse startScan(ScanKind kind, const std::string& actor) {
     auto started = scans.start(kind, actor);
-    if (!started) return sendError(res, httpError(started.error()));
+    if (!started) return errorResponse(httpError(started.error()));
     nlohmann::json body = {{"scan", scanToJson(started->scan)}};
     if (!started->token.empty()) body["token"] = started->token;
-    res.set_header("Location", "/api/v1/scans/" + started->scan.id);
-    sendJson(res, 202, body);
+    HttpResponse response = jsonResponse(202, body);
+    response.setHeader("Location", "/api/v1/scans/" + started->scan.id);
+    return response;
   }
 
-  void getScan(const Request&, Response& res, const Caller& caller) {
-    if (auto scan = findScan(caller, res)) sendJson(res, 200, scanToJson(*scan));
+  HttpResponse getScan(const HttpRequest&, const Caller& caller) {
+    auto scan = findScan(caller);
+    if (!scan) return errorResponse(httpError(scan.error()));
+    return jsonResponse(200, scanToJson(*scan));
   }
 
-  void deleteScan(const Request&, Response& res, const Caller& caller) {
-    if (auto ok = scans.remove(caller.scanId, caller.actor); !ok) return sendError(res, httpError(ok.error()));
+  HttpResponse deleteScan(const HttpRequest&, const Caller& caller) {
+    if (auto ok = scans.remove(caller.scanId, caller.actor); !ok) return errorResponse(httpError(ok.error()));
     garments.forget(caller.scanId);
-    sendJson(res, 200, {{"id", caller.scanId}, {"state", "deleted"}});
+    shares.revoke(caller.scanId);
+    return jsonResponse(200, {{"id", caller.scanId}, {"state", "deleted"}});
   }
 
-  void getMeasurements(const Request&, Response& res, const Caller& caller) {
-    sendScanFile(caller, res, fs::path("body") / "measurements.json", "application/json");
+  HttpResponse getMeasurements(const HttpRequest&, const Caller& caller) {
+    return sendScanFile(caller, fs::path("body") / "measurements.json", "application/json");
   }
 
-  void getBodyGlb(const Request&, Response& res, const Caller& caller) {
-    sendScanFile(caller, res, "body.glb", "model/gltf-binary");
-  }
+  HttpResponse getBodyGlb(const HttpRequest&, const Caller& caller) { return sendScanFile(caller, "body.glb", "model/gltf-binary"); }
 
   // The library; on a scan's body (?scan=ID, with that scan's token) or on an average figure.
-  void getGarmentLibrary(const Request& req, Response& res, const Caller&) {
+  HttpResponse getGarmentLibrary(const HttpRequest& req, const Caller&) {
     std::optional<std::string> scanId;
-    if (req.has_param("scan")) {
+    if (const auto scan = req.query.find("scan"); scan != req.query.end()) {
       Caller owner;
-      owner.scanId = req.get_param_value("scan");
-      if (auto denied = authorize(Access::ScanOwner, req, owner)) return sendError(res, *denied);
+      owner.scanId = scan->second;
+      if (auto denied = authorize(Access::ScanOwner, req, owner)) return errorResponse(*denied);
       scanId = owner.scanId;
     }
     auto library = garments.library(scanId);
-    if (!library) return sendError(res, garmentError(library.error()));
-    sendJson(res, 200, *library);
+    if (!library) return errorResponse(garmentError(library.error()));
+    return jsonResponse(200, *library);
   }
 
-  void listGarments(const Request&, Response& res, const Caller& caller) {
+  HttpResponse listGarments(const HttpRequest&, const Caller& caller) {
     auto rows = garments.list(caller.scanId);
-    if (!rows) return sendError(res, garmentError(rows.error()));
+    if (!rows) return errorResponse(garmentError(rows.error()));
     nlohmann::json list = nlohmann::json::array();
     for (const GarmentRow& row : *rows) list.push_back(garmentToJson(row));
-    sendJson(res, 200, {{"garments", list}});
+    return jsonResponse(200, {{"garments", list}});
   }
 
-  void postGarment(const Request& req, Response& res, const Caller& caller) {
+  HttpResponse postGarment(const HttpRequest& req, const Caller& caller) {
     auto request = garmentRequestFromJson(req.body, GarmentBody::New);
-    if (!request) return sendError(res, httpError(request.error()));
+    if (!request) return errorResponse(httpError(request.error()));
     if (request->pattern.empty() && !request->sketch)
-      return sendError(res, {400, "bad_request", "pattern or strokes: one is required (a garment from the library, GET /api/v1/garments, or a sketch)"});
+      return errorResponse({400, "bad_request", "pattern or strokes: one is required (a garment from the library, GET /api/v1/garments, or a sketch)"});
     auto made = garments.create(caller.scanId, *request);
-    if (!made) return sendError(res, garmentError(made.error()));
-    res.set_header("Location", "/api/v1/scans/" + caller.scanId + "/garments/" + made->id);
-    sendJson(res, 201, garmentToJson(*made));
+    if (!made) return errorResponse(garmentError(made.error()));
+    HttpResponse response = jsonResponse(201, garmentToJson(*made));
+    response.setHeader("Location", "/api/v1/scans/" + caller.scanId + "/garments/" + made->id);
+    return response;
   }
 
-  void getGarment(const Request&, Response& res, const Caller& caller) {
+  HttpResponse getGarment(const HttpRequest&, const Caller& caller) {
     auto row = garments.find(caller.scanId, caller.garmentId);
-    if (!row) return sendError(res, garmentError(row.error()));
-    sendJson(res, 200, garmentToJson(*row));
+    if (!row) return errorResponse(garmentError(row.error()));
+    return jsonResponse(200, garmentToJson(*row));
   }
 
-  void patchGarment(const Request& req, Response& res, const Caller& caller) {
+  HttpResponse patchGarment(const HttpRequest& req, const Caller& caller) {
     auto request = garmentRequestFromJson(req.body, GarmentBody::Change);
-    if (!request) return sendError(res, httpError(request.error()));
+    if (!request) return errorResponse(httpError(request.error()));
     auto changed = garments.update(caller.scanId, caller.garmentId, *request);
-    if (!changed) return sendError(res, garmentError(changed.error()));
+    if (!changed) return errorResponse(garmentError(changed.error()));
     nlohmann::json refitted = nlohmann::json::array();
     for (std::size_t i = 1; i < changed->size(); ++i) refitted.push_back((*changed)[i].id);
-    sendJson(res, 200, {{"garment", garmentToJson(changed->front())}, {"refitted", refitted}});
+    return jsonResponse(200, {{"garment", garmentToJson(changed->front())}, {"refitted", refitted}});
   }
 
-  void deleteGarment(const Request&, Response& res, const Caller& caller) {
-    if (auto ok = garments.remove(caller.scanId, caller.garmentId); !ok) return sendError(res, garmentError(ok.error()));
-    sendJson(res, 200, {{"id", caller.garmentId}, {"state", "deleted"}});
+  HttpResponse deleteGarment(const HttpRequest&, const Caller& caller) {
+    if (auto ok = garments.remove(caller.scanId, caller.garmentId); !ok) return errorResponse(garmentError(ok.error()));
+    return jsonResponse(200, {{"id", caller.garmentId}, {"state", "deleted"}});
   }
 
-  void getGarmentGlb(const Request&, Response& res, const Caller& caller) {
+  HttpResponse getGarmentGlb(const HttpRequest&, const Caller& caller) {
     auto glb = garments.garmentGlb(caller.scanId, caller.garmentId);
-    if (!glb) return sendError(res, garmentError(glb.error()));
-    res.set_content(std::move(*glb), "model/gltf-binary");
+    if (!glb) return errorResponse(garmentError(glb.error()));
+    HttpResponse response;
+    response.setContent(std::move(*glb), "model/gltf-binary");
+    return response;
   }
 
   // The scene's files as downloads under their own names, so that scene.obj's `mtllib scene.mtl`
   // finds the MTL beside it (the next endpoint) once both are saved.
-  static void sendDownload(Response& res, std::string bytes, const char* contentType, const char* fileName) {
-    res.set_header("Content-Disposition", std::string("attachment; filename=\"") + fileName + "\"");
-    res.set_content(std::move(bytes), contentType);
+  static HttpResponse download(std::string bytes, const char* contentType, const char* fileName) {
+    HttpResponse response;
+    response.setContent(std::move(bytes), contentType);
+    response.setHeader("Content-Disposition", std::string("attachment; filename=\"") + fileName + "\"");
+    return response;
   }
 
-  void getSceneGlb(const Request&, Response& res, const Caller& caller) {
+  HttpResponse getSceneGlb(const HttpRequest&, const Caller& caller) {
     auto glb = garments.sceneGlb(caller.scanId);
-    if (!glb) return sendError(res, garmentError(glb.error()));
-    sendDownload(res, std::move(*glb), "model/gltf-binary", "scene.glb");
+    if (!glb) return errorResponse(garmentError(glb.error()));
+    return download(std::move(*glb), "model/gltf-binary", "scene.glb");
   }
 
-  void getSceneObj(const Request&, Response& res, const Caller& caller) {
+  HttpResponse getSceneObj(const HttpRequest&, const Caller& caller) {
     auto obj = garments.sceneObj(caller.scanId, "scene.mtl");
-    if (!obj) return sendError(res, garmentError(obj.error()));
-    sendDownload(res, std::move(obj->obj), "model/obj", "scene.obj");
+    if (!obj) return errorResponse(garmentError(obj.error()));
+    return download(std::move(obj->obj), "model/obj", "scene.obj");
   }
 
-  void getSceneMtl(const Request&, Response& res, const Caller& caller) {
+  HttpResponse getSceneMtl(const HttpRequest&, const Caller& caller) {
     auto obj = garments.sceneObj(caller.scanId, "scene.mtl");
-    if (!obj) return sendError(res, garmentError(obj.error()));
-    sendDownload(res, std::move(obj->mtl), "model/mtl", "scene.mtl");
+    if (!obj) return errorResponse(garmentError(obj.error()));
+    return download(std::move(obj->mtl), "model/mtl", "scene.mtl");
   }
 
   // A download link for the customer's phone: the screen shows it as a QR code.
-  void postShare(const Request&, Response& res, const Caller& caller) {
-    if (options.shareHost.empty())
-      return sendError(res, {409, "sharing_off", "download links are off on this station (downloads.share_host is not set)"});
-    auto scan = findReadyScan(caller, res);
-    if (!scan) return;
-    const ShareLink link = shares.issue(scan->id);
-    if (auto ok = store.audit({unixMillisecondsNow(), caller.actor, "share-link-created", scan->id,
+  HttpResponse postShare(const HttpRequest&, const Caller& caller) {
+    if (!options.downloads.enabled())
+      return errorResponse({409, "sharing_off", "download links are off on this station ([downloads] listen and public_url are not set)"});
+    auto scan = findReadyScan(caller);
+    if (auto* refused = std::get_if<HttpResponse>(&scan)) return std::move(*refused);
+    const ShareLink link = shares.issue(caller.scanId);
+    if (auto ok = store.audit({unixMillisecondsNow(), caller.actor, "share-link-created", caller.scanId,
                                "for " + std::to_string(shares.lifetime().count()) + " s"});
         !ok)
-      return sendError(res, httpError(ok.error()));
-    const std::string host = options.shareHost.find(':') == std::string::npos ? options.shareHost : "[" + options.shareHost + "]";
-    sendJson(res, 201, {{"url", "http://" + host + ":" + std::to_string(port) + std::string(kSharePrefix) + link.token},
-                        {"expires_at_ms", link.expiresAtMs},
-                        {"link_seconds", shares.lifetime().count()}});
+      return errorResponse(httpError(ok.error()));
+    return jsonResponse(201, {{"url", options.downloads.publicUrl + std::string(kSharePrefix) + link.token},
+                              {"expires_at_ms", link.expiresAtMs},
+                              {"link_seconds", shares.lifetime().count()}});
   }
 
-  void getSharePage(const Request& req, Response& res, const Caller& caller) {
-    if (!findReadyScan(caller, res)) return;
+  // The customer finished: every link of the scan ends now, not when its time runs out.
+  HttpResponse deleteShares(const HttpRequest&, const Caller& caller) {
+    const std::size_t revoked = shares.revoke(caller.scanId);
+    if (revoked > 0)
+      if (auto ok = store.audit({unixMillisecondsNow(), caller.actor, "share-links-revoked", caller.scanId, std::to_string(revoked)}); !ok)
+        logger("http")->error("audit: {}", ok.error().message);
+    return jsonResponse(200, {{"revoked", revoked}});
+  }
+
+  HttpResponse getSharePage(const HttpRequest& req, const Caller& caller) {
+    auto scan = findReadyScan(caller);
+    if (auto* refused = std::get_if<HttpResponse>(&scan)) return std::move(*refused);
     const auto left = std::chrono::milliseconds(caller.linkEndsAtMs - unixMillisecondsNow());
-    res.set_content(sharePage(req.path, std::chrono::duration_cast<std::chrono::seconds>(left)), "text/html; charset=utf-8");
+    const SharePageText page = sharePage(req.path, std::chrono::duration_cast<std::chrono::seconds>(left));
+    HttpResponse response;
+    response.setContent(page.html, "text/html; charset=utf-8");
+    response.setHeader("Content-Security-Policy", page.contentSecurityPolicy);
+    return response;
   }
 
-  void getSharedMeasurements(const Request& req, Response& res, const Caller& caller) {
-    getMeasurements(req, res, caller);
-    // Not an error (which sets its status; httplib makes the -1 of a plain answer its 200).
-    if (res.status < 300) res.set_header("Content-Disposition", "attachment; filename=\"measurements.json\"");
+  HttpResponse getSharedMeasurements(const HttpRequest& req, const Caller& caller) {
+    HttpResponse response = getMeasurements(req, caller);
+    if (response.status < 300) response.setHeader("Content-Disposition", "attachment; filename=\"measurements.json\"");
+    return response;
   }
 
-  void listScans(const Request&, Response& res, const Caller&) {
+  HttpResponse listScans(const HttpRequest&, const Caller&) {
     auto all = store.listScans();
-    if (!all) return sendError(res, httpError(all.error()));
+    if (!all) return errorResponse(httpError(all.error()));
     nlohmann::json list = nlohmann::json::array();
     for (const ScanRecord& scan : *all) list.push_back(scanToJson(scan));
-    sendJson(res, 200, {{"scans", list}});
+    return jsonResponse(200, {{"scans", list}});
   }
 
-  void deleteAllScans(const Request&, Response& res, const Caller& caller) {
+  HttpResponse deleteAllScans(const HttpRequest&, const Caller& caller) {
     auto removed = scans.removeAll(caller.actor);
-    if (!removed) return sendError(res, httpError(removed.error()));
+    if (!removed) return errorResponse(httpError(removed.error()));
     garments.forgetAll();
-    sendJson(res, 200, {{"deleted", *removed}});
+    return jsonResponse(200, {{"deleted", *removed}});
   }
 
-  void getAudit(const Request&, Response& res, const Caller&) {
+  HttpResponse getAudit(const HttpRequest&, const Caller&) {
     auto entries = store.auditLog();
-    if (!entries) return sendError(res, httpError(entries.error()));
+    if (!entries) return errorResponse(httpError(entries.error()));
     nlohmann::json list = nlohmann::json::array();
     for (const AuditEntry& e : *entries)
-      list.push_back({{"at", rfc3339(e.atMs)}, {"actor", e.actor}, {"action", e.action}, {"scan", e.scanId},
-                      {"detail", e.detail}});
-    sendJson(res, 200, {{"entries", list}});
+      list.push_back({{"at", rfc3339(e.atMs)}, {"actor", e.actor}, {"action", e.action}, {"scan", e.scanId}, {"detail", e.detail}});
+    return jsonResponse(200, {{"entries", list}});
+  }
+
+  // What the listeners refuse on their own, in the API's error form (a page on the links' listener).
+  HttpRefusal refusal(Listener listener) {
+    return [listener](int status, const std::string& code, const std::string& message) {
+      HttpResponse response = errorResponse({status, code, message});
+      if (listener == Listener::Downloads) response = asProblemPage(std::move(response));
+      addSecurityHeaders(response, false);
+      return response;
+    };
+  }
+
+  Status listen() {
+    ListenerOptions kioskOptions;
+    kioskOptions.name = "kiosk";
+    kioskOptions.address = options.listen;
+    kioskOptions.threads = ListenerOptions::Threads::PerConnection;
+    kioskOptions.maxConnections = kKioskConnections;
+    kioskOptions.idleTimeoutSeconds = kKioskIdleSeconds;
+    kioskOptions.connectionMemoryBytes = kKioskConnectionMemory;
+    kioskOptions.maxBodyBytes = options.maxRequestBytes;
+    auto started = HttpServer::start(kioskOptions, [this](const HttpRequest& r) { return serve(Listener::Kiosk, r); },
+                                     refusal(Listener::Kiosk));
+    if (!started) return fail(started.error().context("server.listen"));
+    kiosk = std::move(*started);
+    kioskPort = kiosk->port();
+    if (!options.downloads.enabled()) return {};
+
+    ListenerOptions linkOptions;
+    linkOptions.name = "downloads";
+    linkOptions.address = *options.downloads.listen;
+    linkOptions.threads = ListenerOptions::Threads::Pool;
+    linkOptions.poolThreads = kDownloadsThreads;
+    linkOptions.maxConnections = kDownloadsConnections;
+    linkOptions.maxConnectionsPerAddress = kDownloadsPerAddress;
+    linkOptions.idleTimeoutSeconds = kDownloadsIdleSeconds;
+    linkOptions.connectionMemoryBytes = kDownloadsConnectionMemory;
+    linkOptions.acceptsBodies = false;
+    linkOptions.tls = options.tls;
+    auto links = HttpServer::start(linkOptions, [this](const HttpRequest& r) { return serve(Listener::Downloads, r); },
+                                   refusal(Listener::Downloads));
+    if (!links) return fail(links.error().context("downloads.listen"));
+    downloads = std::move(*links);
+    return {};
   }
 };
 
@@ -654,77 +701,28 @@ HttpApi::HttpApi(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 HttpApi::~HttpApi() { stop(); }
 
-Result<std::unique_ptr<HttpApi>> HttpApi::bind(const HttpOptions& options, ScanService& scans, GarmentService& garments,
-                                               Store& store, EventBus& events) {
-  auto impl = std::make_unique<Impl>(options, scans, garments, store, events);
-  StationServer& server = impl->server;
-  server.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
-  server.set_payload_max_length(options.maxRequestBytes);
-  // The API starts scans and deletes them: from the network (a station listening beyond itself for
-  // its download links), only those links answer, unless the config opens the rest too.
-  if (!options.apiFromNetwork)
-    server.set_pre_routing_handler([](const Request& req, Response& res) {
-      if (isLoopback(req.remote_addr) || req.path.starts_with(kSharePrefix)) return httplib::Server::HandlerResponse::Unhandled;
-      sendError(res, {403, "forbidden", "from the network this station answers only download links (/share/...); "
-                                        "its API and screens are the station's own (server.api_from_network)"});
-      return httplib::Server::HandlerResponse::Handled;
-    });
-  server.set_keep_alive_timeout(2);  // idle connections hold a thread, and a stop waits for them
-  server.set_keep_alive_max_count(1000);  // a poller keeps its connection, not a reconnect every 5 requests
-  server.set_read_timeout(5);
-  server.set_error_handler(httplib::Server::HandlerWithResponse([](const Request& req, Response& res) {
-    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;  // already the API's own error
-    sendError(res, statusError(res.status, req));
-    return httplib::Server::HandlerResponse::Handled;
-  }));
-  server.set_exception_handler([](const Request& req, Response& res, std::exception_ptr error) {
-    std::string what = "unknown exception";
-    try {
-      std::rethrow_exception(error);
-    } catch (const std::exception& e) {
-      what = e.what();
-    } catch (...) {
-    }
-    logger("http")->error("{} {}: {}", req.method, loggablePath(req.path), what);
-    sendError(res, {500, "internal", "the request failed inside the daemon: " + what});
-  });
-  server.set_logger([](const Request& req, const Response& res) {
-    logger("http")->debug("{} {} -> {} ({})", req.method, loggablePath(req.path), res.status, res.get_header_value("Server-Timing"));
-  });
-  impl->addRoutes();
-  std::error_code ec;
-  if (!fs::is_directory(options.uiFolder, ec) || !server.set_mount_point("/", options.uiFolder.string()))
-    return fail(ErrorCode::NotFound, "server.ui: " + options.uiFolder.string() + ": not a folder");
-  // httplib brotli-compresses text/* and application/javascript, at quality 11 and afresh on every
-  // request, whenever the browser accepts br: 5 s for three.js's 1.4 MB, a kiosk waiting on a
-  // blank page. application/x-javascript is a JavaScript type that browsers run as a module and
-  // httplib sends as it is, which on loopback takes milliseconds.
-  for (const char* extension : {"js", "mjs"}) server.set_file_extension_and_mimetype_mapping(extension, "application/x-javascript");
-
-  const auto& [host, port] = options.listen;
-  const std::string address = host + ":" + std::to_string(port);
-  if (port == 0) {
-    impl->port = server.bind_to_any_port(host);
-    if (impl->port <= 0) return fail(ErrorCode::Io, "cannot listen on " + host + " (any port)");
-  } else {
-    if (!server.bind_to_port(host, port))
-      return fail(ErrorCode::Io, "cannot listen on " + address + " (in use, or not an address of this machine?)");
-    impl->port = port;
-  }
-  server.widenBacklog();
+Result<std::unique_ptr<HttpApi>> HttpApi::start(const HttpOptions& options, ScanService& scans, GarmentService& garments,
+                                                Store& store, EventBus& events) {
+  auto files = StaticFiles::scan(options.uiFolder);
+  if (!files) return fail(files.error());
+  auto impl = std::make_unique<Impl>(options, scans, garments, store, events, std::move(*files));
+  if (auto ok = impl->listen(); !ok) return fail(ok.error());
   return std::unique_ptr<HttpApi>(new HttpApi(std::move(impl)));
 }
 
-int HttpApi::port() const { return impl_->port; }
+int HttpApi::port() const { return impl_->kioskPort; }
 
-void HttpApi::start() {
-  impl_->listener = std::thread([impl = impl_.get()] { impl->server.listen_after_bind(); });
+std::optional<int> HttpApi::downloadsPort() const {
+  if (!impl_->downloads) return std::nullopt;
+  return impl_->downloads->port();
 }
+
+bool HttpApi::answers(std::chrono::milliseconds timeout) const { return impl_->kiosk && impl_->kiosk->answers("/api/v1/status", timeout); }
 
 void HttpApi::stop() {
   if (!impl_) return;
-  impl_->server.stop();
-  if (impl_->listener.joinable()) impl_->listener.join();
+  if (impl_->downloads) impl_->downloads->stop();
+  if (impl_->kiosk) impl_->kiosk->stop();
 }
 
 }  // namespace scanstation::server

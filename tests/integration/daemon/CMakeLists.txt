@@ -19,3 +19,10 @@ scanstation_test(NAME daemon_test
     TinyGLTF::TinyGLTF)
 target_compile_definitions(daemon_test PRIVATE SCANSTATION_DAEMON_RECORDING="${DAEMON_RECORDING}")
 add_dependencies(daemon_test daemon_test_recording)
+
+# The daemon as an attacker would try it (raw sockets, loopback only): ctest -L hostile.
+scanstation_test(NAME daemon_hostile_test LABEL hostile
+  SOURCES openapi_schema.cpp daemon_fixture.cpp daemon_hostile_test.cpp
+  DEPS scanstation::server scanstation_test_support scanstation_daemon_support SQLite::SQLite3)
+target_compile_definitions(daemon_hostile_test PRIVATE SCANSTATION_DAEMON_RECORDING="${DAEMON_RECORDING}")
+add_dependencies(daemon_hostile_test daemon_test_recording)

@@ -112,7 +112,8 @@ TEST_F(DaemonTest, ScanFromConsentToDeletion) {
   const json log = parse(audit);
   for (const auto& entry : log["entries"])
     if (entry["scan"] == scan.id) actions.push_back(entry["actor"].get<std::string>() + " " + entry["action"].get<std::string>());
-  EXPECT_EQ(actions, (std::vector<std::string>{"customer scan-created", "customer scan-deleted"}));
+  // And the customer's token tried once more after it, refused: a deleted scan's token opens nothing.
+  EXPECT_EQ(actions, (std::vector<std::string>{"customer scan-created", "customer scan-deleted", "public token-refused"}));
   EXPECT_EQ(daemon->stop(SIGTERM), 0) << daemon->log();
 }
 
@@ -122,7 +123,7 @@ TEST_F(DaemonTest, OneScanAtATime) {
   EventStream events(daemon->port());
   ASSERT_TRUE(events.open());
   const StartedScanResponse first = postScan(*daemon);
-  auto second = daemon->client().Post("/api/v1/scans", R"({"consent": true})", "application/json");
+  auto second = daemon->client().Post("/api/v1/scans", R"({"consent": true, "consent_version": "2026-12"})", "application/json");
   ASSERT_TRUE(second);
   EXPECT_EQ(second->status, 409);
   EXPECT_TRUE(conformsToApi("POST", "/api/v1/scans", 409, second->body));

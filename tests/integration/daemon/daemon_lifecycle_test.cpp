@@ -102,6 +102,7 @@ struct ConfigCase {
   std::string replace, with;            // in the valid config's text
   std::vector<std::string> arguments;   // added to the command line
   std::string message;                  // the one line must hold this
+  std::string token = kOperatorToken;   // in the operator's token file
 };
 using test::PrintTo;
 
@@ -117,6 +118,7 @@ TEST_P(DaemonConfig, IsRefusedAtStartNamingTheKey) {
   }
   const fs::path config = temp_.path() / "config.toml";
   std::ofstream(config) << text;
+  writeOperatorToken(settings(), c.token);
   std::vector<std::string> arguments = {"--config", config.string()};
   arguments.insert(arguments.end(), c.arguments.begin(), c.arguments.end());
   const ExitResult result = runDaemonToExit(arguments);
@@ -133,7 +135,10 @@ INSTANTIATE_TEST_SUITE_P(
         ConfigCase{"PortOutOfRange", "127.0.0.1:0", "127.0.0.1:70000", {}, "server.listen"},
         ConfigCase{"RetentionNotANumber", "retention_seconds = 86400", "retention_seconds = \"a day\"", {},
                    "store.retention_seconds: expected an integer"},
-        ConfigCase{"ShortToken", "operator-token-for-the-tests", "short", {}, "access.operator_token: too short"},
+        ConfigCase{"ShortToken", "", "", {}, "access.operator_token_file: credential 'operator-token': the operator token is 5 characters long; it needs at least 32", "short"},
+        ConfigCase{"ShippedToken", "", "", {}, "words of the example shipped in the docs", "example-operator-token-replace-me-000000"},
+        ConfigCase{"TokenInTheConfig", "operator_token_file = ", "operator_token = \"a\"\n# ", {}, "access.operator_token: removed: the token is a secret"},
+        ConfigCase{"KioskOnTheNetwork", "127.0.0.1:0", "0.0.0.0:0", {}, "server.listen: 0.0.0.0 is not a loopback address"},
         ConfigCase{"MissingBackend", "backend = ", "# backend = ", {}, "rig.backend: missing"},
         ConfigCase{"NotToml", "[server]", "[server", {}, "config.toml:1"},
         ConfigCase{"HardwareWithoutWiring", "", "", {"--rig", "hardware"}, "hardware:STATION_WIRING"},

@@ -55,14 +55,15 @@ class DaemonRequests : public DaemonTest {
 
 TEST_F(DaemonRequests, MalformedBodiesAreRefusedWithTheReason) {
   httplib::Client c = client();
-  for (const char* body : {"{\"consent\": tru", "[1, 2]", "", "\"consent\""}) {
+  for (const char* body : {"{\"consent\": tru", "[1, 2]", "", "\"consent\"", R"({"consent": "yes"})", R"({"consent": 1})",
+                           R"({"consent": true})", R"({"consent": true, "consent_version": ""})", R"({"consent": true, "padding": 1})"}) {
     auto response = c.Post("/api/v1/scans", body, "application/json");
     EXPECT_EQ(errorOf(response), "400 bad_request") << body;
     if (response) {
       EXPECT_TRUE(conformsToApi("POST", "/api/v1/scans", 400, response->body));
     }
   }
-  for (const char* body : {"{}", R"({"consent": false})", R"({"consent": "yes"})", R"({"consent": 1})"}) {
+  for (const char* body : {"{}", R"({"consent": false})", R"({"consent": false, "consent_version": "2026-12"})"}) {
     auto response = c.Post("/api/v1/scans", body, "application/json");
     EXPECT_EQ(errorOf(response), "400 consent_required") << body;
   }
@@ -125,13 +126,13 @@ TEST_F(DaemonRequests, TheUiIsServedAtTheRootAndItsScriptsUncompressed) {
   ASSERT_TRUE(page);
   EXPECT_EQ(page->status, 200);
   EXPECT_NE(page->body.find("app/main.js"), std::string::npos) << "the page loads the touch UI";
-  // A browser that accepts brotli gets the scripts as they are: httplib's brotli takes seconds.
+  // A browser that accepts brotli gets the scripts as they are: compressing three.js per request takes seconds.
   httplib::Client c = client();
   c.set_decompress(false);
   auto script = c.Get("/app/main.js", {{"Accept-Encoding", "br, gzip"}});
   ASSERT_TRUE(script);
   EXPECT_EQ(script->status, 200);
-  EXPECT_EQ(script->get_header_value("Content-Type"), "application/x-javascript");
+  EXPECT_EQ(script->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
   EXPECT_FALSE(script->has_header("Content-Encoding"));
   EXPECT_NE(script->body.find("new BodyViewer"), std::string::npos) << script->body.substr(0, 200);
 }

@@ -1,6 +1,6 @@
 // The daemon's config: relative paths taken from the file's folder (the rig's recording too,
 // inside its sim: address), defaults for what the file leaves out, the listen address's forms,
-// and the download links' host, which phones must be able to reach.
+// the kiosk's listener on loopback only, and the download links' own listener, over HTTPS only.
 
 #include <gtest/gtest.h>
 
@@ -21,7 +21,7 @@ data = "data"
 backend = "sim:../recordings/demo?pace=real&timeout=back-mid:0"
 definition = "rigs/tc2-12.toml"
 [access]
-operator_token = "sixteen-characters"
+operator_token_file = "operator-token"
 )";
 
 TEST(DaemonConfig, RelativePathsAreTakenFromTheFilesFolder) {
@@ -68,65 +68,82 @@ TEST(DaemonConfig, TheHardwareRigsWiringAndTheFieldRecordingsAreTakenFromTheFile
   }
 }
 
-TEST(DaemonConfig, DownloadLinksAreOffAndTheApiTheStationsOwnUnlessConfigured) {
+TEST(DaemonConfig, DownloadLinksAreOffUnlessConfiguredAndThenOverHttps) {
   const auto plain = parseConfig(kMinimal, "/etc/scanstation/scanstation.toml").value();
-  EXPECT_TRUE(plain.shareHost.empty());
-  EXPECT_EQ(plain.shareLinkLifetime, std::chrono::minutes(15));
-  EXPECT_FALSE(plain.apiFromNetwork);
-  const auto shared = parseConfig(std::string(kMinimal) + "[downloads]\nshare_host = \"booth-2.local\"\nlink_seconds = 60\n",
+  EXPECT_FALSE(plain.downloads.enabled());
+  EXPECT_EQ(plain.downloads.linkLifetime, std::chrono::minutes(15));
+  EXPECT_EQ(plain.downloads.linksPerScan, 3u);
+  EXPECT_EQ(plain.operatorTokenFile, std::filesystem::path("/etc/scanstation/operator-token"));
+  const auto shared = parseConfig(std::string(kMinimal) +
+                                      "[downloads]\nlisten = \"0.0.0.0:8443\"\npublic_url = \"https://booth-2.local:8443\"\n"
+                                      "tls_certificate = \"tls/booth.crt\"\ntls_key = \"tls/booth.key\"\nlink_seconds = 60\n",
                                   "/etc/scanstation/scanstation.toml")
                           .value();
-  EXPECT_EQ(shared.shareHost, "booth-2.local");
-  EXPECT_EQ(shared.shareLinkLifetime, std::chrono::seconds(60));
-  const auto ipv6 = parseConfig(std::string(kMinimal) + "[downloads]\nshare_host = \"fd00::20\"\n", "/etc/scanstation/scanstation.toml");
-  ASSERT_TRUE(ipv6) << ipv6.error().message;
-  EXPECT_EQ(ipv6->shareHost, "fd00::20");
+  EXPECT_TRUE(shared.downloads.enabled());
+  EXPECT_EQ(shared.downloads.listen->port, 8443);
+  EXPECT_EQ(shared.downloads.publicUrl, "https://booth-2.local:8443");
+  EXPECT_EQ(shared.downloads.tlsKey, std::filesystem::path("/etc/scanstation/tls/booth.key"));
+  EXPECT_EQ(shared.downloads.linkLifetime, std::chrono::seconds(60));
 }
 
-TEST(DaemonConfig, ADownloadHostIsAHostAloneAndBadValuesAreRefusedByName) {
+TEST(DaemonConfig, ADownloadsUrlIsHttpsAndBadValuesAreRefusedByName) {
   for (const auto& [line, expected] : std::vector<std::pair<std::string, std::string>>{
-           {"share_host = \"http://192.168.1.20\"", "downloads.share_host: 'http://192.168.1.20': expected a host name or an IP address"},
-           {"share_host = \"booth 2\"", "downloads.share_host: 'booth 2': expected a host name"},
-           {"share_host = \"booth-2.local:8080\"", "downloads.share_host: 'booth-2.local:8080': expected a host name"},
-           {"share_host = \"192.168.1.20:8080\"", "downloads.share_host: '192.168.1.20:8080': expected a host name"},
-           {"share_host = \"\"", "downloads.share_host: expected a non-empty string"},
-           {"share_host = 7", "downloads.share_host: expected a non-empty string"},
-           {"link_seconds = 0", "downloads.link_seconds: 0 is out of range [1, 86400]"},
-           {"shared = true", "downloads.shared: unknown key (downloads has link_seconds, share_host)"}}) {
+           {"public_url = \"http://192.168.1.20\"", "downloads.public_url: 'http://192.168.1.20': expected https://HOST"},
+           {"public_url = \"https://booth 2\"", "downloads.public_url: 'https://booth 2': expected https://HOST"},
+           {"public_url = \"https://booth-2.local/share\"", "downloads.public_url: 'https://booth-2.local/share': expected https://HOST"},
+           {"public_url = \"\"", "downloads.public_url: expected a non-empty string"},
+           {"link_seconds = 0", "downloads.link_seconds: 0 is out of range [30, 3600]"},
+           {"link_seconds = 86400", "downloads.link_seconds: 86400 is out of range [30, 3600]"},
+           {"links_per_scan = 0", "downloads.links_per_scan: 0 is out of range [1, 10]"},
+           {"share_host = \"booth-2.local\"", "downloads.share_host: removed: set [downloads] listen and public_url"},
+           {"shared = true", "downloads.shared: unknown key (downloads has link_seconds, links_per_scan, listen, public_url, tls_certificate, tls_key)"}}) {
     const auto config = parseConfig(std::string(kMinimal) + "[downloads]\n" + line + "\n", "/etc/scanstation.toml");
     ASSERT_FALSE(config) << line;
     EXPECT_NE(config.error().message.find(expected), std::string::npos) << config.error().message;
     EXPECT_NE(config.error().message.find("/etc/scanstation.toml:"), std::string::npos) << "where: " << config.error().message;
   }
-  const auto notABool = parseConfig(std::string(kMinimal).replace(1, 9, "[server]\napi_from_network = \"yes\"\n"), "/etc/s.toml");
-  ASSERT_FALSE(notABool);
-  EXPECT_NE(notABool.error().message.find("server.api_from_network: expected true or false"), std::string::npos)
-      << notABool.error().message;
+  // Keys of earlier versions say what replaced them.
+  const std::string inServer = std::string(kMinimal).replace(1, 9, "[server]\napi_from_network = true\n");
+  std::string inAccess = kMinimal;
+  inAccess.replace(inAccess.find("operator_token_file = \"operator-token\""), 38, "operator_token = \"a-token-in-the-config\"");
+  for (const auto& [text, expected] : std::vector<std::pair<std::string, std::string>>{
+           {inServer, "server.api_from_network: removed: the kiosk's listener answers the station's own screen only"},
+           {inAccess, "access.operator_token: removed: the token is a secret"}}) {
+    const auto config = parseConfig(text, "/etc/s.toml");
+    ASSERT_FALSE(config) << text;
+    EXPECT_NE(config.error().message.find(expected), std::string::npos) << config.error().message;
+  }
 }
 
-// A link to the station's address on the network opens nothing on a phone while the daemon
-// listens on loopback alone: refused when the daemon starts.
-TEST(DaemonConfig, ADownloadHostTheDaemonDoesNotListenOnIsRefused) {
+// What only the whole file can say: the kiosk's listener is the station's own, and download links
+// are never plain HTTP on the network.
+TEST(DaemonConfig, TheKioskListensOnLoopbackAndLinksAreNeverPlainOnTheNetwork) {
   test::TempFolder folder;
-  const auto load = [&](const std::string& listen, const std::string& host) {
+  const auto load = [&](const std::string& listen, const std::string& downloads) {
     const auto file = folder.path() / "scanstation.toml";
     std::string text = kMinimal;
     text.replace(1, 9, "[server]\nlisten = \"" + listen + "\"\n");
-    std::ofstream(file) << text << "[downloads]\nshare_host = \"" << host << "\"\n";
+    std::ofstream(file) << text << "[downloads]\n" << downloads;
     return loadConfig(file, {});
   };
-  const auto unreachable = load("127.0.0.1:8080", "192.168.1.20");
-  ASSERT_FALSE(unreachable);
-  EXPECT_NE(unreachable.error().message.find("downloads.share_host: phones are to reach the station at 192.168.1.20, but it listens on 127.0.0.1"),
+  const auto kioskOnTheNetwork = load("0.0.0.0:8080", "");
+  ASSERT_FALSE(kioskOnTheNetwork);
+  EXPECT_NE(kioskOnTheNetwork.error().message.find("server.listen: 0.0.0.0 is not a loopback address"), std::string::npos)
+      << kioskOnTheNetwork.error().message;
+  EXPECT_TRUE(load("[::1]:8080", ""));
+  const auto plainOnTheNetwork = load("127.0.0.1:8080", "listen = \"0.0.0.0:8443\"\npublic_url = \"https://booth-2.local:8443\"\n");
+  ASSERT_FALSE(plainOnTheNetwork);
+  EXPECT_NE(plainOnTheNetwork.error().message.find("downloads.listen: 0.0.0.0 without TLS: set tls_certificate and tls_key"),
             std::string::npos)
-      << unreachable.error().message;
-  EXPECT_TRUE(load("0.0.0.0:8080", "192.168.1.20"));
-  // On the share address alone, the kiosk's loopback would find no API to answer it.
-  const auto kioskLocked = load("192.168.1.20:8080", "192.168.1.20");
-  ASSERT_FALSE(kioskLocked);
-  EXPECT_NE(kioskLocked.error().message.find("server.listen: on 192.168.1.20 alone, the station's own screen"), std::string::npos)
-      << kioskLocked.error().message;
-  EXPECT_TRUE(load("127.0.0.1:8080", "127.0.0.1")) << "on the station itself (the tests)";
+      << plainOnTheNetwork.error().message;
+  EXPECT_TRUE(load("127.0.0.1:8080", "listen = \"127.0.0.1:8443\"\npublic_url = \"https://booth-2.local\"\n"))
+      << "behind an HTTPS reverse proxy on the station";
+  const auto halfTls = load("127.0.0.1:8080", "listen = \"0.0.0.0:8443\"\npublic_url = \"https://b.local\"\ntls_certificate = \"c.pem\"\n");
+  ASSERT_FALSE(halfTls);
+  EXPECT_NE(halfTls.error().message.find("downloads.tls_key: missing"), std::string::npos) << halfTls.error().message;
+  const auto noUrl = load("127.0.0.1:8080", "listen = \"127.0.0.1:8443\"\n");
+  ASSERT_FALSE(noUrl);
+  EXPECT_NE(noUrl.error().message.find("downloads.public_url: missing"), std::string::npos) << noUrl.error().message;
 }
 
 TEST(Loopback, IsTheStationItselfInEachOfItsSpellings) {

@@ -18,24 +18,34 @@ struct ListenAddress {
   int port = 8080;  // 0: any free port (the daemon prints the one it got)
 };
 
+// The download links' listener, the only one that answers the shop's network: GET /share/ only,
+// over HTTPS (its own TLS, or a reverse proxy's on this machine).
+struct DownloadsConfig {
+  std::optional<ListenAddress> listen;  // none: no download links
+  std::string publicUrl;                // https://HOST[:PORT], as customers' phones reach it
+  std::optional<std::filesystem::path> tlsCertificate;  // PEM; with tlsKey, the listener speaks TLS
+  std::optional<std::filesystem::path> tlsKey;          // PEM; mode 0600, or the credential "tls-key"
+  std::chrono::seconds linkLifetime{15 * 60};
+  std::size_t linksPerScan = 3;  // live at once; another ends the oldest
+
+  bool enabled() const { return listen.has_value(); }
+};
+
 struct DaemonConfig {
-  ListenAddress listen;
-  // Whether machines on the network may use the API and the UI (an operator's desk elsewhere).
-  // Off: from any address but the station's own, only download links answer.
-  bool apiFromNetwork = false;
+  ListenAddress listen;  // the kiosk's: a loopback address
   std::size_t maxRequestBytes = 4 << 20;  // a sketch of 100,000 points with times and pressures
   std::filesystem::path uiFolder;           // served at /
   std::filesystem::path dataFolder;         // the store: scans.db and scans/<id>/
   std::chrono::seconds retention{24 * 3600};  // customer scans older than this are deleted
+  std::chrono::seconds auditRetention{90LL * 24 * 3600};  // audit entries older than this are deleted
   std::string rigBackend;                   // sim:RECORDING[?faults], or hardware:STATION_WIRING
   std::optional<std::filesystem::path> rigDefinition;  // must agree with the rig's own, if given
   std::optional<std::filesystem::path> fieldRecordings;  // where every scan is also kept as a recording
   std::chrono::milliseconds frameTimeout{500};
-  std::string operatorToken;                // Authorization: Bearer <token> for /api/v1/operator/
-  // The station's name or address on the shop's network, which customers' phones reach it at:
-  // download links (a QR code on the screen) are on when it is set.
-  std::string shareHost;
-  std::chrono::seconds shareLinkLifetime{15 * 60};
+  // Outside systemd, the file (mode 0600) of the operator's token (Authorization: Bearer <token> for
+  // /api/v1/operator/); under systemd the credential "operator-token" instead.
+  std::optional<std::filesystem::path> operatorTokenFile;
+  DownloadsConfig downloads;
   std::string logLevel = "info";
 };
 
@@ -47,7 +57,7 @@ struct ConfigOverrides {
 };
 
 Result<ListenAddress> parseListenAddress(std::string_view text);
-// localhost, 127.x.x.x, ::1 (also as ::ffff:127.x.x.x): the station itself.
+// localhost, 127.x.x.x, ::1 (also as ::ffff:127.x.x.x, or [::1] as a listen address writes it): the station itself.
 bool isLoopback(std::string_view host);
 
 Result<DaemonConfig> parseConfig(std::string_view text, const std::filesystem::path& source);

@@ -1,10 +1,14 @@
 #pragma once
-// The HTTP API v1 and the UI's files, served by cpp-httplib (kept inside http_api.cpp).
+// The HTTP API v1 and the UI's files, on two listeners (http_server.hpp): the kiosk's, on loopback,
+// for the station's own screen (the API, the event streams, the UI's files), and, when download
+// links are on, the links' own on the shop's network (GET /share/ only, over HTTPS, with its own
+// small pool and per-address cap), so that nothing from the network can starve the kiosk.
 //
 // Each endpoint is described once, in one table (apiEndpoints()): method, path, who may call
 // it. The table drives the routing, the access checks, the 405 answers for other methods, and
 // the test that holds docs/api/openapi.json to it. Errors are JSON,
-// {"error": {"code": "...", "message": "..."}}, with the status that says what went wrong.
+// {"error": {"code": "...", "message": "..."}}, with the status that says what went wrong; no
+// error repeats what the request sent, and a 500 says only that the log has the details.
 
 #include <chrono>
 #include <cstddef>
@@ -16,6 +20,7 @@
 #include "scanstation/server/config.hpp"
 #include "scanstation/server/event_bus.hpp"
 #include "scanstation/server/garment_service.hpp"
+#include "scanstation/server/http_server.hpp"
 #include "scanstation/server/scan_service.hpp"
 #include "scanstation/server/store.hpp"
 
@@ -37,29 +42,30 @@ struct EndpointInfo {
 const std::vector<EndpointInfo>& apiEndpoints();
 
 struct HttpOptions {
-  ListenAddress listen;
+  ListenAddress listen;                   // the kiosk's (loopback)
   std::size_t maxRequestBytes = 4 << 20;  // a sketch of 100,000 points with times and pressures
   std::filesystem::path uiFolder;
   std::string operatorToken;
-  bool apiFromNetwork = false;  // else from the network only download links answer
-  std::string shareHost;        // empty: no download links
-  std::chrono::seconds shareLinkLifetime{15 * 60};
+  DownloadsConfig downloads;        // the links' listener, if on
+  std::optional<TlsIdentity> tls;   // its certificate and key, when it speaks TLS itself
 };
 
 class HttpApi {
  public:
-  // Binds the listening socket (port 0: any free one); requests wait in its backlog until start().
-  static Result<std::unique_ptr<HttpApi>> bind(const HttpOptions& options, ScanService& scans, GarmentService& garments,
-                                               Store& store, EventBus& events);
+  // Listens (port 0: any free one) and serves, on threads of its own, until stop().
+  static Result<std::unique_ptr<HttpApi>> start(const HttpOptions& options, ScanService& scans, GarmentService& garments,
+                                                Store& store, EventBus& events);
   ~HttpApi();
   HttpApi(const HttpApi&) = delete;
   HttpApi& operator=(const HttpApi&) = delete;
 
-  int port() const;
-  // Serves on threads of its own until stop().
-  void start();
-  // Stops accepting, lets the requests in flight end (close the event bus first, so that the
-  // event streams end), and joins the threads.
+  int port() const;  // the kiosk's listener's
+  std::optional<int> downloadsPort() const;
+  // Whether the kiosk's listener answers its status within `timeout`, asked as the kiosk asks it
+  // (the watchdog's check of the HTTP side).
+  bool answers(std::chrono::milliseconds timeout) const;
+  // Stops accepting and lets the requests in flight end (close the event bus first, so that the
+  // event streams end).
   void stop();
 
  private:
