@@ -15,7 +15,7 @@ add_test(NAME ui_unit COMMAND ${NODE} --test tests/unit/ WORKING_DIRECTORY ${CMA
 add_test(NAME ui_browser_viewer COMMAND ${NODE} tests/fixtures/viewer_check.mjs WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(ui_browser_viewer PROPERTIES TIMEOUT 600 ENVIRONMENT "SCANSTATION_SCREENSHOTS=${UI_SCREENSHOTS}")
 
-foreach(suite customer_flow bad_paths screens)
+foreach(suite customer_flow bad_paths screens privacy)
   add_test(NAME ui_browser_${suite} COMMAND ${NODE} --test tests/browser/${suite}.test.mjs
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(ui_browser_${suite} PROPERTIES TIMEOUT 900 ENVIRONMENT

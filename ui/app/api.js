@@ -1,6 +1,8 @@
 // The station's HTTP API v1 (docs/api/openapi.json) as the UI uses it. Every failure becomes an
 // ApiError whose message a person can read: the daemon's own {"error": {"code", "message"}}, or
-// what went wrong on the way (the station not answering).
+// what went wrong on the way (the station not answering). A body goes as JSON, always labelled
+// so (the daemon refuses others with 415); nothing is kept in the browser's HTTP cache
+// (cache: 'no-store'), so no customer's body or measurements stay on the kiosk's disk.
 
 export class ApiError extends Error {
   constructor(status, code, message) {
@@ -13,7 +15,7 @@ export class ApiError extends Error {
 export class StationApi {
   constructor(base = '') {
     this.base = base;
-    this.token = null;  // the customer's token for their scan, or the operator's
+    this.token = null;  // the customer's token for their scan, or the operator's; held only here, in memory
     this.daemonTimes = new Map();  // 'METHOD path' -> ms the daemon took over its latest answer
   }
 
@@ -23,7 +25,8 @@ export class StationApi {
     if (body !== undefined) headers['Content-Type'] = 'application/json';
     let response;
     try {
-      response = await fetch(this.base + path, {method, headers, body: body === undefined ? undefined : JSON.stringify(body)});
+      response = await fetch(this.base + path, {method, headers, cache: 'no-store',
+                                                body: body === undefined ? undefined : JSON.stringify(body)});
     } catch {
       throw new ApiError(0, 'unreachable', 'The station is not answering. It may be restarting; trying again in a moment.');
     }
@@ -55,7 +58,9 @@ export class StationApi {
   }
 
   status() { return this.json('GET', '/api/v1/status'); }
-  startScan() { return this.json('POST', '/api/v1/scans', {consent: true}); }
+  // consentVersion: the version of the consent text the customer agreed to (index.html's).
+  startScan(consentVersion) { return this.json('POST', '/api/v1/scans', {consent: true, consent_version: consentVersion}); }
+  scanEventsPath(id) { return `/api/v1/scans/${id}/events`; }
   scan(id) { return this.json('GET', `/api/v1/scans/${id}`); }
   deleteScan(id) { return this.json('DELETE', `/api/v1/scans/${id}`); }
   measurements(id) { return this.json('GET', `/api/v1/scans/${id}/measurements`); }
@@ -68,12 +73,14 @@ export class StationApi {
   changeGarment(scanId, gid, change) { return this.json('PATCH', `/api/v1/scans/${scanId}/garments/${gid}`, change); }
   removeGarment(scanId, gid) { return this.json('DELETE', `/api/v1/scans/${scanId}/garments/${gid}`); }
   garmentGlb(scanId, gid) { return this.bytes(`/api/v1/scans/${scanId}/garments/${gid}.glb`); }
-  // A file of the scan as a Blob, for a download (the API needs the token, so a plain link cannot).
-  async download(scanId, file) { return (await this.request('GET', `/api/v1/scans/${scanId}/${file}`)).blob(); }
 
+  // Download links for the customer's phone: {url, expires_at_ms, link_seconds}; revoking ends
+  // every link of the scan ({revoked: N}).
   shareLink(scanId) { return this.json('POST', `/api/v1/scans/${scanId}/share`, {}); }
+  revokeShareLinks(scanId) { return this.json('DELETE', `/api/v1/scans/${scanId}/share`); }
 
   operatorScans() { return this.json('GET', '/api/v1/operator/scans'); }
-  operatorTestScan() { return this.json('POST', '/api/v1/operator/test-scan', {}); }
+  operatorDeleteAllScans() { return this.json('DELETE', '/api/v1/operator/scans'); }
+  operatorTestScan(keepFrames) { return this.json('POST', '/api/v1/operator/test-scan', {keep_frames: keepFrames}); }
   operatorAudit() { return this.json('GET', '/api/v1/operator/audit'); }
 }

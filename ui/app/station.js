@@ -1,37 +1,24 @@
-// The app: its screens, the services they share (the API, the event stream, the customer's
-// session, the 3D view and the garments on it), and moving between screens. Only one screen
-// shows at a time; the 3D view stays alive beside the screens that use it.
+// The customer's app: its screens, the services they share (the API, the station's event
+// stream and the customer's scan's, the customer's session, the 3D view and the garments on it),
+// and moving between screens. Only one screen shows at a time; the 3D view stays alive beside
+// the screens that use it.
 
 import {StationApi} from './api.js';
+import {Emitter} from './emitter.js';
 import {EventStream} from './event_stream.js';
 import {CustomerSession} from './customer_session.js';
 import {IdleTimer} from './idle_timer.js';
 import {Wardrobe} from './wardrobe.js';
-
-export const $ = (selector, root = document) => root.querySelector(selector);
-export const $$ = (selector, root = document) => [...root.querySelectorAll(selector)];
-
-export function element(tag, attributes = {}, ...children) {
-  const node = document.createElement(tag);
-  for (const [key, value] of Object.entries(attributes)) {
-    if (key.startsWith('on')) node.addEventListener(key.slice(2), value);
-    else if (value !== false && value !== null && value !== undefined) node.setAttribute(key, value === true ? '' : value);
-  }
-  node.append(...children);
-  return node;
-}
-
-export function formatDuration(seconds) {
-  if (seconds % 86400 === 0) return seconds === 86400 ? '24 hours' : `${seconds / 86400} days`;
-  if (seconds % 3600 === 0) return seconds === 3600 ? '1 hour' : `${seconds / 3600} hours`;
-  const minutes = Math.max(1, Math.round(seconds / 60));
-  return minutes === 1 ? '1 minute' : `${minutes} minutes`;
-}
+import {$, formatDuration} from './dom.js';
 
 export class Station {
   constructor(viewer, options) {
     this.api = new StationApi();
-    this.events = new EventStream();
+    this.events = new EventStream('/api/v1/events');  // the station's: the rig, busy or idle
+    // The customer's scan's stream (opened in beginSession); screens listen here, whichever scan it is.
+    this.scanEvents = new Emitter();
+    this.scanStream = null;
+    this.lost = new Set();  // the streams that dropped and are reconnecting
     this.session = new CustomerSession();
     this.viewer = viewer;
     this.wardrobe = new Wardrobe(this.api, viewer, () => this.screens.get(this.current)?.garmentsChanged?.());
@@ -47,10 +34,12 @@ export class Station {
     });
     $('#idle-stay').addEventListener('click', () => this.idle.touch());
     for (const type of ['pointerdown', 'keydown']) window.addEventListener(type, () => this.idle.touch(), {capture: true});
-    this.events.on('connection', ({connected}) => this.showConnection(connected));
-    this.events.on('hello', () => this.refreshStatus());
-    this.events.on('rig', () => this.refreshStatus());
-    this.events.on('scan', () => this.refreshStatus());
+    this.events.on('connection', ({connected}) => this.showConnection('station', connected));
+    this.scanEvents.on('connection', ({connected}) => this.showConnection('scan', connected));
+    for (const type of ['hello', 'rig', 'station']) this.events.on(type, () => this.refreshStatus());
+    // The scan is gone (deleted by the staff, past its retention) or the token no longer opens
+    // it: nothing is left for this screen's customer.
+    this.scanEvents.on('refused', () => this.walkAway());
   }
 
   add(name, screen) { this.screens.set(name, screen); }
@@ -60,7 +49,6 @@ export class Station {
   async show(name, params = {}) {
     const leaving = this.screens.get(this.current);
     leaving?.leave?.();
-    this.previous = this.current;
     this.current = name;
     const screen = this.screens.get(name);
     for (const section of document.querySelectorAll('section[data-screen]')) section.hidden = section.dataset.screen !== name;
@@ -81,10 +69,12 @@ export class Station {
 
   hint(text) { $('#stage-hint').textContent = text ?? ''; }
 
-  showConnection(connected) {
+  showConnection(stream, connected) {
+    if (connected) this.lost.delete(stream);
+    else this.lost.add(stream);
     const banner = $('#connection');
-    banner.textContent = connected ? '' : 'Reconnecting to the station…';
-    banner.classList.toggle('lost', !connected);
+    banner.textContent = this.lost.size ? 'Reconnecting to the station…' : '';
+    banner.classList.toggle('lost', this.lost.size > 0);
   }
 
   async refreshStatus() {
@@ -96,13 +86,32 @@ export class Station {
     } catch { /* the stream's reconnection will bring us back here */ }
   }
 
-  // The customer's scan is over on this screen: its data stays for the retention period.
-  walkAway() {
+  // A scan started: its token opens its API and its event stream.
+  beginSession(scanId, token) {
     this.endSession();
-    this.show('welcome');
+    this.session.begin(scanId, token);
+    this.api.token = token;
+    this.scanStream = new EventStream(this.api.scanEventsPath(scanId), {headers: {Authorization: `Bearer ${token}`}, events: this.scanEvents});
+    this.scanStream.open();
+  }
+
+  // The customer finished, or left the screen alone: the scan's download links end now (not at
+  // the end of their lifetime, with the next customer in the booth), then the token is
+  // forgotten. The scan's data stays for the retention period.
+  async walkAway() {
+    if (this.session.active) {
+      try {
+        await this.api.revokeShareLinks(this.session.scanId);
+      } catch { /* the station is not answering, or has no links: they end with their lifetime */ }
+    }
+    this.endSession();
+    await this.show('welcome');
   }
 
   endSession() {
+    this.scanStream?.close();
+    this.scanStream = null;
+    this.showConnection('scan', true);
     this.session.end();
     this.api.token = null;
     this.wardrobe.clear();

@@ -1,5 +1,5 @@
 // The customer's body: the 3D view and the measurements card, and the ways on from here.
-import {$, element} from '../station.js';
+import {$, element} from '../dom.js';
 
 // The card's rows: what a shopper or a tailor asks for first, in centimetres.
 const kRows = [

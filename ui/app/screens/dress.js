@@ -1,6 +1,6 @@
 // Dressing with the garment library: cards to put a garment on, and for each garment worn its
 // eases (large sliders), its colour, its lengths (dragged on the body) and a way to take it off.
-import {$, element} from '../station.js';
+import {$, element} from '../dom.js';
 import {LengthHandles} from '../dress/length_handles.js';
 
 const kColours = ['#2f4b7c', '#a05195', '#d45087', '#f95d6a', '#ff7c43', '#ffa600', '#3d7a4a', '#f2f2f2', '#262626'];
@@ -51,7 +51,7 @@ export function dressScreen(station) {
   function card(pattern) {
     return element('button', {class: 'card', 'aria-label': `Put on ${pattern.name.replaceAll('_', ' ')}`,
                               onclick: () => busy(`Putting on the ${pattern.name.replaceAll('_', ' ')}…`, () => wardrobe.putOn(pattern.name))},
-                   element('span', {class: 'swatch', style: `background:${cssColour(pattern.colour)}`}),
+                   element('span', {class: 'swatch', style: {background: cssColour(pattern.colour)}}),
                    element('strong', {}, pattern.name.replaceAll('_', ' ')),
                    element('span', {class: 'hint'}, pattern.description));
   }
@@ -85,7 +85,7 @@ export function dressScreen(station) {
                            })}, 'Take off')),
       ...(pattern?.parameters ?? []).filter((p) => p.kind === 'ease').map((spec) => ease(record, spec)),
       element('div', {class: 'colours', role: 'group', 'aria-label': `Colour of the ${name}`},
-        ...kColours.map((colour) => element('button', {style: `background:${colour}`, 'aria-label': `Colour ${colour}`,
+        ...kColours.map((colour) => element('button', {style: {background: colour}, 'aria-label': `Colour ${colour}`,
                                                        'aria-pressed': String(record.colour === colour),
                                                        onclick: () => busy('', () => wardrobe.setColour(record.id, colour))}))));
   }

@@ -1,6 +1,7 @@
-// The scan: how to stand, then the capture live (each camera head, each stage), and what to do
-// when it stops: the door opened (the interlock), a head failed, or processing failed.
-import {$, $$, element} from '../station.js';
+// The scan: how to stand, then the capture live (each camera head, each stage, from the scan's
+// own event stream), and what to do when it stops: the door opened (the interlock), a head
+// failed, or processing failed. While another scan runs (a staff's test scan), it waits.
+import {$, $$, element} from '../dom.js';
 
 // What a customer is told for a failure, from the daemon's reason.
 export function explainFailure(reason) {
@@ -61,6 +62,15 @@ export function scanScreen(station) {
     });
   }
 
+  // The station runs one scan at a time: "I'm ready" waits while a scan that is not this
+  // customer's runs.
+  function showBusy() {
+    const ours = scan && ['consent_given', 'capturing', 'processing'].includes(scan.state);
+    const busy = station.status?.station?.state === 'busy' && !ours;
+    go.disabled = retry.disabled = busy;
+    $('#scan-busy').hidden = !busy;
+  }
+
   function showStages() {
     for (const item of $$('.stages li')) item.querySelector('progress').value = stageBar(item.dataset.stage, scan);
     if (scan?.state === 'capturing') $('#scan-title').textContent = 'Hold still…';
@@ -83,10 +93,12 @@ export function scanScreen(station) {
   }
 
   function update(next) {
-    if (!active || next.id !== station.session.scanId) return;
+    // A deletion (by the staff) is not a stage: once the daemon refuses the scan's stream, station.js ends the session.
+    if (!active || next.id !== station.session.scanId || next.state === 'deleted') return;
     scan = next;
     showStages();
     showHeads();
+    showBusy();
     if (scan.state === 'ready') station.show('body');
     else if (scan.state === 'failed') problem(scan.failure ?? 'failed');
   }
@@ -110,9 +122,8 @@ export function scanScreen(station) {
     scan = null;
     heads();
     try {
-      const started = await station.api.startScan();
-      station.session.begin(started.scan.id, started.token);
-      station.api.token = started.token;
+      const started = await station.api.startScan($('[data-screen="consent"]').dataset.consentVersion);
+      station.beginSession(started.scan.id, started.token);
       station.idle.disarm();  // nobody walks away mid-scan; the idle wait starts again after it
       update(started.scan);
     } catch (error) {
@@ -123,9 +134,9 @@ export function scanScreen(station) {
   go.addEventListener('click', start);
   retry.addEventListener('click', start);
   cancel.addEventListener('click', () => station.show('welcome'));
-  station.events.on('scan', update);
-  station.events.on('progress', update);
-  station.events.on('hello', catchUp);
+  station.scanEvents.on('scan', update);
+  station.scanEvents.on('progress', update);
+  station.scanEvents.on('hello', catchUp);  // on each (re)connection: what was missed
   station.events.on('rig', (event) => {
     if (!active) return;
     if (event.kind === 'interlock-opened' && scan?.state === 'capturing') problem('interlock opened: the booth door');
@@ -137,20 +148,22 @@ export function scanScreen(station) {
 
   return {
     idle: true,
-    async enter({resume}) {
+    enter() {
       active = true;
       scan = null;
       faulted.clear();
       $('#scan-problem').hidden = true;
       $('[data-screen="scan"]').classList.remove('stopped');
-      go.hidden = Boolean(resume);
-      cancel.hidden = Boolean(resume);
+      go.hidden = cancel.hidden = false;
       retry.hidden = true;
       heads();
       showStages();
-      if (resume) await catchUp();
+      showBusy();
     },
     leave() { active = false; },
-    statusChanged() { if (!scan || scan.state === 'consent_given') heads(); },
+    statusChanged() {
+      if (!scan || scan.state === 'consent_given') heads();
+      showBusy();
+    },
   };
 }

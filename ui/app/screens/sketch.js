@@ -2,7 +2,7 @@
 // fitted splines and their control points shown after each stroke, the garment on the body as
 // soon as the outline makes one (a coarse preview, then the refined garment), control points
 // dragged with the garment following live; undo, redo, clear; the kind of garment.
-import {$, $$} from '../station.js';
+import {$, $$} from '../dom.js';
 import {SketchCanvas} from '../sketch/sketch_canvas.js';
 import {SketchedGarment} from '../sketch/sketched_garment.js';
 

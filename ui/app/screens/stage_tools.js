@@ -1,6 +1,6 @@
 // The 3D view's own buttons: front, side and back views and reset; surface, mesh or points;
 // the body's colour.
-import {$, $$} from '../station.js';
+import {$, $$} from '../dom.js';
 
 export function stageTools(station) {
   const {viewer} = station;

@@ -1,5 +1,5 @@
 // The first screen: one big button. Arriving here ends whatever session the screen had.
-import {$} from '../station.js';
+import {$} from '../dom.js';
 
 export function welcomeScreen(station) {
   $('#welcome-start').addEventListener('click', () => station.show('consent'));

@@ -1,12 +1,12 @@
 // What a customer sees when things go wrong: the booth's door opening during the capture, a
-// camera head failing, the daemon restarting in the middle of a session. Each ends with a clear
-// message and a way on, never a stuck or blank screen.
+// camera head failing, the daemon restarting in the middle of a session, a station without
+// download links. Each ends with a clear message and a way on, never a stuck or blank screen.
 import {test, after} from 'node:test';
 import assert from 'node:assert/strict';
 import {Daemon} from './support/daemon.mjs';
 import {launch, openStation, tap} from './support/browser.mjs';
 import {inspectScreenshot} from './support/pixels.mjs';
-import {onScreen, consentAndScan, scanToBody, screenshot, assertStageNotBlank} from './support/flow.mjs';
+import {onScreen, consentAndScan, scanToBody, screenshot, assertStageNotBlank, customer, browserStorage, kNothingStored} from './support/flow.mjs';
 
 const daemons = [];
 let browser;
@@ -50,7 +50,7 @@ test('a head failing ends in a failed scan, that head marked, and a way to try a
   assert.deepEqual(errors, []);
 });
 
-test('the daemon restarting mid-session: the page says so, reconnects, and the session goes on', async () => {
+test('the daemon restarting mid-session: the page says so, reconnects (both streams), and the session goes on', async () => {
   const {page, daemon, errors} = await stationWith('');
   await scanToBody(page);
   await daemon.stop('SIGKILL');
@@ -64,9 +64,21 @@ test('the daemon restarting mid-session: the page says so, reconnects, and the s
   await tap(page, page.getByRole('button', {name: 'Put on tight trousers'}));
   await page.waitForFunction(() => window.scanstation.wardrobe.worn.length === 1, null, {timeout: 30000});
   await assertStageNotBlank(page, inspectScreenshot, 'portrait-dress-after-restart');
-  // A reload (a kiosk's browser restarting) finds the customer where they were.
+  // This station has no download links: the customer is told so, with the ways on.
+  await tap(page, page.getByRole('button', {name: 'Done'}));
+  await tap(page, page.getByRole('button', {name: 'Save or delete'}));
+  await onScreen(page, 'export');
+  assert.match(await page.locator('#no-share').innerText(), /taken home only by a link on your phone, and this station does not offer one/);
+  assert.equal(await page.getByRole('button', {name: /phone|download/i}).count(), 0);
+  for (const name of ['Delete my data', 'Finish']) assert.ok(await page.getByRole('button', {name}).isVisible(), name);
+  await screenshot(page, 'portrait-export-no-links');
+  // A reload (a kiosk's browser restarting) starts afresh: the browser kept nothing of the customer.
+  const {id} = await customer(page);
   await page.reload();
   await page.waitForSelector('body[data-ready="true"]');
-  await onScreen(page, 'body', 20000);
+  await onScreen(page, 'welcome');
+  assert.deepEqual(await customer(page), {id: null, token: null});
+  assert.deepEqual(await browserStorage(page), kNothingStored);
+  assert.ok(id, 'there was no scan');
   assert.deepEqual(errors, []);
 });

@@ -1,18 +1,19 @@
 // The whole customer flow in the booth's portrait panel, by touch and pen, against the real
-// daemon on the simulated rig: consent, scan, the body and its measurements, a pattern garment
-// with its hem dragged, a sketched skirt from finger strokes, a control point dragged, the scene
-// downloaded and validated, the QR code of a download link read and followed as a phone would,
-// the data deleted. Prints the figures the issue asks for.
+// daemon on the simulated rig: consent, scan (followed on the scan's own event stream), the body
+// and its measurements, a pattern garment with its hem dragged, a sketched skirt from finger
+// strokes, a control point dragged, no file saved on the kiosk: the QR code of a download link
+// read and followed as a phone would and the scene it gives validated, the data deleted. Prints
+// the figures the issue asks for.
 import {test, before, after} from 'node:test';
 import assert from 'node:assert/strict';
 import {existsSync, writeFileSync} from 'node:fs';
 import {execFileSync} from 'node:child_process';
 import {join, resolve} from 'node:path';
-import {Daemon, kOperatorToken} from './support/daemon.mjs';
+import {Daemon} from './support/daemon.mjs';
 import {launch, openStation, tap, drag, pinch} from './support/browser.mjs';
 import {inspectScreenshot, readQrCode} from './support/pixels.mjs';
 import {skirtStrokes} from './support/finger_sketch.mjs';
-import {onScreen, openOperatorScreen, scanToBody, stage, customer, apiGet, screenshot, assertStageNotBlank} from './support/flow.mjs';
+import {onScreen, scanToBody, stage, customer, apiGet, screenshot, assertStageNotBlank, browserStorage, kNothingStored} from './support/flow.mjs';
 
 const kValidator = resolve(import.meta.dirname, '../../../tools/gltf-validator/validate.mjs');
 
@@ -37,9 +38,15 @@ test('page load to the first interactive screen', async () => {
   await screenshot(station.page, 'portrait-welcome');
 });
 
-test('consent, scan, and the body with its measurements', async () => {
+test('consent, scan (followed on the scan\'s own stream, with its token), and the body with its measurements', async () => {
   const {page} = station;
+  const streams = [];
+  page.on('request', async (request) => {
+    if (/\/events$/.test(new URL(request.url()).pathname)) streams.push([new URL(request.url()).pathname, (await request.allHeaders()).authorization]);
+  });
   await scanToBody(page, 'portrait');
+  const {id, token} = await customer(page);
+  assert.deepEqual(streams.filter(([path]) => path !== '/api/v1/events'), [[`/api/v1/scans/${id}/events`, `Bearer ${token}`]]);
   const rows = await page.locator('#measurements tr').allInnerTexts();
   assert.ok(rows.some((r) => /^Height\s+1[5-9]\d\.\d cm$/.test(r)), rows.join(' | '));
   assert.ok(rows.some((r) => /^Waist\s+\d+\.\d cm$/.test(r)), rows.join(' | '));
@@ -174,20 +181,14 @@ test('a control point dragged: the garment follows, and only that part of the ou
   await onScreen(page, 'dress');
 });
 
-test('the scene downloaded as glb validates; "Delete my data" removes the scan at once', async () => {
+test('nothing is saved on the kiosk: the scene goes to the phone by a QR code, and validates; "Delete my data" removes the scan at once', async () => {
   const {page} = station;
   await tap(page, page.getByRole('button', {name: 'Done'}));
   await onScreen(page, 'body');
   await tap(page, page.getByRole('button', {name: 'Save or delete'}));
   await onScreen(page, 'export');
   await screenshot(page, 'portrait-export');
-  const [download] = await Promise.all([page.waitForEvent('download'), tap(page, page.getByRole('button', {name: 'Download 3D scene (glb)'}))]);
-  const file = await download.path();
-  assert.equal(download.suggestedFilename(), 'scene.glb');
-  const report = JSON.parse(execFileSync(process.execPath, [kValidator, file], {encoding: 'utf8'}));
-  assert.equal(report.issues.numErrors, 0, JSON.stringify(report.issues.messages.slice(0, 5)));
-  // The body's seven parts and the skirt, each a draw call of its own.
-  assert.ok(report.info.drawCallCount >= 8, `the scene holds ${report.info.drawCallCount} primitives, not the body and the skirt`);
+  assert.equal(await page.getByRole('button', {name: /download/i}).count(), 0, 'the kiosk still offers downloads');
 
   // On the phone: the QR code read off the screen as a camera reads it, and followed.
   await tap(page, page.getByRole('button', {name: 'Get them on my phone (QR code)'}));
@@ -195,38 +196,33 @@ test('the scene downloaded as glb validates; "Delete my data" removes the scan a
   await code.waitFor();
   await screenshot(page, 'portrait-export-qr');
   const url = await readQrCode(page, await code.screenshot());
-  assert.match(url ?? 'no QR code read', /^http:\/\/127\.0\.0\.1:\d+\/share\/[0-9a-f]{32}$/);
+  assert.match(url ?? 'no QR code read', /^https?:\/\/127\.0\.0\.1(:\d+)?\/share\/[0-9a-f]{32}$/);
   assert.equal(url, await page.locator('.share-url').innerText());
   await tap(page, page.getByRole('button', {name: 'Close'}));
-  const phone = await browser.newContext({viewport: {width: 390, height: 844}, deviceScaleFactor: 2, isMobile: true, hasTouch: true});
+  const phone = await browser.newContext({viewport: {width: 390, height: 844}, deviceScaleFactor: 2, isMobile: true, hasTouch: true,
+                                          ignoreHTTPSErrors: true});
   const phonePage = await phone.newPage();
   assert.equal((await phonePage.goto(url)).status(), 200);
   assert.equal(await phonePage.getByRole('link').count(), 4);
   assert.match(await phonePage.getByRole('link', {name: /Your body and garments in 3D/}).getAttribute('href'), /^\/share\/[0-9a-f]{32}\/scene\.glb$/);
   await screenshot(phonePage, 'phone-share-page');
-  await phone.close();
   const shared = join(daemon.folder, 'shared-scene.glb');
-  writeFileSync(shared, Buffer.from(await (await fetch(`${url}/scene.glb`)).arrayBuffer()));
-  const sharedReport = JSON.parse(execFileSync(process.execPath, [kValidator, shared], {encoding: 'utf8'}));
-  assert.equal(sharedReport.issues.numErrors, 0, JSON.stringify(sharedReport.issues.messages.slice(0, 5)));
+  writeFileSync(shared, await (await phone.request.get(`${url}/scene.glb`)).body());
+  const report = JSON.parse(execFileSync(process.execPath, [kValidator, shared], {encoding: 'utf8'}));
+  assert.equal(report.issues.numErrors, 0, JSON.stringify(report.issues.messages.slice(0, 5)));
+  // The body's seven parts and the skirt, each a draw call of its own.
+  assert.ok(report.info.drawCallCount >= 8, `the scene holds ${report.info.drawCallCount} primitives, not the body and the skirt`);
 
   const {id, token} = await customer(page);
   await tap(page, page.getByRole('button', {name: 'Delete my data'}));
   await onScreen(page, 'welcome');
-  assert.equal((await fetch(url)).status, 404, 'the download link outlived its scan');
+  assert.equal((await phone.request.get(url)).status(), 404, 'the download link outlived its scan');
+  await phone.close();
   const gone = await apiGet(daemon.url, `/api/v1/scans/${id}`, token);
   assert.ok(gone.status === 404 || gone.status === 401, `the deleted scan answers ${gone.status}`);
   assert.ok(!existsSync(join(daemon.folder, 'data', 'scans', id)), 'the scan\'s folder is still on disk');
-  assert.equal(await page.evaluate(() => sessionStorage.length), 0);
-});
-
-test('the operator screen in the booth\'s orientation', async () => {
-  const {page} = station;
-  await openOperatorScreen(page, kOperatorToken);
-  await page.waitForFunction(() => document.querySelectorAll('#op-heads tr').length === 12);
-  await screenshot(page, 'portrait-operator');
-  await tap(page, page.getByRole('button', {name: 'Close'}));
-  await onScreen(page, 'welcome');
+  assert.deepEqual(await customer(page), {id: null, token: null});
+  assert.deepEqual(await browserStorage(page), kNothingStored);
 });
 
 test('no script error on the page', () => assert.deepEqual(station.errors, []));

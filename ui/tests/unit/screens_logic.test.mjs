@@ -4,7 +4,7 @@ import {explainFailure, stageBar} from '../../app/screens/scan.js';
 import {measurementRows} from '../../app/screens/body.js';
 import {cssColour} from '../../app/screens/dress.js';
 import {edgeParts} from '../../app/dress/length_handles.js';
-import {formatDuration} from '../../app/station.js';
+import {formatDuration} from '../../app/dom.js';
 
 test('a failure is told as what happened and what to do, from the daemon\'s reason', () => {
   assert.match(explainFailure('capture: the door interlock opened 400 ms into the scan').title, /door opened/);

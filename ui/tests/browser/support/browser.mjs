@@ -11,15 +11,21 @@ export async function launch() {
                                  '--disable-background-networking', '--disable-component-update', '--no-first-run']});
 }
 
-// A page the size of the booth's panel (portrait) or the operator's desk (landscape), with touch.
-export async function openStation(browser, url, {orientation = 'portrait', query = ''} = {}) {
+// A page the size of the booth's panel (portrait) or the operator's desk (landscape), with touch:
+// the customer's (path '/') or the staff's ('/staff'). What the daemon's Content-Security-Policy
+// refuses is thrown in the page, so it counts among the page's errors; so does a download.
+export async function openStation(browser, url, {orientation = 'portrait', query = '', path = '/'} = {}) {
   const viewport = orientation === 'portrait' ? {width: 1080, height: 1920} : {width: 1920, height: 1080};
-  const context = await browser.newContext({viewport, hasTouch: true, acceptDownloads: true});
+  const context = await browser.newContext({viewport, hasTouch: true});
+  await context.addInitScript(() => document.addEventListener('securitypolicyviolation', (e) => {
+    throw new Error(`the Content-Security-Policy refused ${e.blockedURI || 'inline code'} (${e.violatedDirective}) at ${e.sourceFile}:${e.lineNumber}`);
+  }));
   const page = await context.newPage();
   const errors = [];
   page.on('pageerror', (error) => errors.push(error.message));
+  page.on('download', (download) => errors.push(`a file saved into the kiosk's browser: ${download.suggestedFilename()}`));
   const started = Date.now();
-  await page.goto(`${url}/${query}`);
+  await page.goto(`${url}${path}${query}`);
   await page.waitForSelector('body[data-ready="true"]');
   return {page, context, errors, loadMs: Date.now() - started, cdp: await context.newCDPSession(page)};
 }

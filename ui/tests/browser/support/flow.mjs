@@ -67,10 +67,36 @@ export async function assertStageNotBlank(page, inspect, name) {
   return png;
 }
 
-// The operator screen opened with `token`: the header's Staff button, the token typed, Open.
-export async function openOperatorScreen(page, token) {
-  await tap(page, page.getByRole('button', {name: 'Operator'}));
-  await onScreen(page, 'operator');
+// The staff's page (/staff) opened with `token`: typed, Open.
+export async function openStaffPanel(page, token) {
   await page.getByLabel('Operator token').fill(token);
   await tap(page, page.getByRole('button', {name: 'Open'}));
+}
+
+// What the browser holds for the page's origin: nothing of a customer may be there.
+export async function browserStorage(page) {
+  return page.evaluate(async () => ({
+    localStorage: localStorage.length, sessionStorage: sessionStorage.length, cookies: document.cookie,
+    indexedDB: (await indexedDB.databases()).length, caches: (await caches.keys()).length,
+  }));
+}
+export const kNothingStored = {localStorage: 0, sessionStorage: 0, cookies: '', indexedDB: 0, caches: 0};
+
+// The stream `path` read raw, as any client on the station could, from `lastEventId` if given,
+// until `until(text so far)` holds; the text read.
+export async function readStream(url, path, {token, lastEventId, until}) {
+  const headers = {Accept: 'text/event-stream'};
+  if (token) headers.Authorization = `Bearer ${token}`;
+  if (lastEventId !== undefined) headers['Last-Event-ID'] = String(lastEventId);
+  const controller = new AbortController();
+  const response = await fetch(url + path, {headers, signal: controller.signal});
+  assert.equal(response.status, 200, `${path}: ${response.status}`);
+  const decoder = new TextDecoder();
+  let text = '';
+  for await (const chunk of response.body) {
+    text += decoder.decode(chunk, {stream: true});
+    if (until(text)) break;
+  }
+  controller.abort();
+  return text;
 }

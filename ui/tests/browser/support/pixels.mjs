@@ -1,11 +1,15 @@
 // What a screenshot shows, decoded in the page (no image library needed in node): the share of a
 // region's pixels that are coloured (the stage's background is a near-grey gradient; a body,
 // skin-toned, and a garment are not), and the colour at given points; the text of a QR code in it.
+// The picture is decoded as an image, which the station's Content-Security-Policy allows.
 import jsQR from 'jsqr';
 
 export async function inspectScreenshot(page, png, {region, points = []}) {
   return page.evaluate(async ({base64, region, points}) => {
-    const bitmap = await createImageBitmap(await (await fetch(`data:image/png;base64,${base64}`)).blob());
+    const image = new Image();  // img-src allows data: URLs; connect-src (fetch) does not
+    image.src = `data:image/png;base64,${base64}`;
+    await image.decode();
+    const bitmap = await createImageBitmap(image);
     const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
     const g = canvas.getContext('2d');
     g.drawImage(bitmap, 0, 0);
@@ -23,7 +27,10 @@ export async function inspectScreenshot(page, png, {region, points = []}) {
 // null where none can be read.
 export async function readQrCode(page, png) {
   const {width, height, rgba} = await page.evaluate(async (base64) => {
-    const bitmap = await createImageBitmap(await (await fetch(`data:image/png;base64,${base64}`)).blob());
+    const image = new Image();  // img-src allows data: URLs; connect-src (fetch) does not
+    image.src = `data:image/png;base64,${base64}`;
+    await image.decode();
+    const bitmap = await createImageBitmap(image);
     const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
     const g = canvas.getContext('2d');
     g.drawImage(bitmap, 0, 0);
