@@ -390,6 +390,8 @@ struct HttpApi::Impl {
       const auto [end, ec] = std::from_chars(last.data(), last.data() + last.size(), after);
       if (ec != std::errc() || end != last.data() + last.size())
         return errorResponse({400, "bad_request", "Last-Event-ID: not an event id (a whole number)"});
+      // An id this daemon never sent is one from before a restart: everything it holds is new to the client.
+      if (after > events.lastId()) after = 0;
     }
     struct State {
       std::uint64_t lastSent;

@@ -19,7 +19,7 @@ const kValidator = resolve(import.meta.dirname, '../../../tools/gltf-validator/v
 
 let daemon, browser, station;
 before(async () => {
-  daemon = new Daemon({shareHost: '127.0.0.1'});
+  daemon = new Daemon({shareLinks: true});
   await daemon.start();
   browser = await launch();
   station = await openStation(browser, daemon.url);

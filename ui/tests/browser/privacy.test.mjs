@@ -10,7 +10,7 @@ import {onScreen, scanToBody, customer, readStream, screenshot} from './support/
 
 let daemon, browser;
 before(async () => {
-  daemon = new Daemon({shareHost: '127.0.0.1'});
+  daemon = new Daemon({shareLinks: true});
   await daemon.start();
   browser = await launch();
 });

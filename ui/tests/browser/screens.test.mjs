@@ -10,7 +10,7 @@ import {onScreen, openStaffPanel, scanToBody, screenshot, customer, browserStora
 
 let daemon, browser, station;
 before(async () => {
-  daemon = new Daemon({shareHost: '127.0.0.1'});
+  daemon = new Daemon({shareLinks: true});
   await daemon.start();
   browser = await launch();
   station = await openStation(browser, daemon.url, {orientation: 'landscape'});
