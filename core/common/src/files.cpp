@@ -3,8 +3,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <random>
 
 #include "scanstation/common/files.hpp"
@@ -16,24 +16,21 @@ namespace {
 
 std::string systemError(int err) { return std::strerror(err); }
 
+// Files and folders hold biometric data: only the daemon's user may read them, whatever the umask.
+constexpr mode_t kFileMode = 0600;
+constexpr mode_t kFolderMode = 0700;
+
+// The process and 64 random bits: names that concurrent writers never share.
 std::string uniqueSuffix() {
   std::random_device device;
-  return std::to_string(::getpid()) + "-" + std::to_string(device() % 1000000);
-}
-
-Status syncPath(const fs::path& path, int flags) {
-  const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
-  if (fd < 0) return fail(ErrorCode::Io, path.string() + ": cannot open to sync: " + systemError(errno));
-  const int rc = ::fsync(fd);
-  const int err = errno;
-  ::close(fd);
-  if (rc != 0) return fail(ErrorCode::Io, path.string() + ": fsync failed: " + systemError(err));
-  return {};
+  char random[17];
+  std::snprintf(random, sizeof random, "%08x%08x", unsigned(device()), unsigned(device()));
+  return std::to_string(::getpid()) + "-" + random;
 }
 
 // Writes all of `bytes` to a new file at `path`; on failure the partial file is removed.
 Status writeNewFile(const fs::path& path, std::span<const std::byte> bytes, bool sync) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, kFileMode);
   if (fd < 0) return fail(ErrorCode::Io, path.string() + ": cannot create: " + systemError(errno));
   std::size_t written = 0;
   while (written < bytes.size()) {
@@ -55,7 +52,47 @@ Status writeNewFile(const fs::path& path, std::span<const std::byte> bytes, bool
   return {};
 }
 
+// Whatever the writers inside a staging folder created (with their own modes, or the umask's),
+// it ends private: files 0600, folders 0700; what is so already is left alone. Links are left as
+// they are (chmod would follow them).
+Status makeTreePrivate(const fs::path& root) {
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const fs::file_status status = it->symlink_status(ec);
+    if (ec) break;
+    if (status.type() != fs::file_type::directory && status.type() != fs::file_type::regular) continue;
+    const mode_t wanted = status.type() == fs::file_type::directory ? kFolderMode : kFileMode;
+    if (mode_t(status.permissions() & fs::perms::mask) == wanted) continue;
+    if (::chmod(it->path().c_str(), wanted) != 0)
+      return fail(ErrorCode::Io, it->path().string() + ": cannot make private: " + systemError(errno));
+  }
+  if (ec) return fail(ErrorCode::Io, root.string() + ": cannot list to make private: " + ec.message());
+  return {};
+}
+
 }  // namespace
+
+Status syncDirectory(const fs::path& folder) {
+  const fs::path path = folder.empty() ? fs::path(".") : folder;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return fail(ErrorCode::Io, path.string() + ": cannot open to sync: " + systemError(errno));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) return fail(ErrorCode::Io, path.string() + ": fsync failed: " + systemError(err));
+  return {};
+}
+
+Status createPrivateDirectories(const fs::path& folder) {
+  std::error_code ec;
+  if (folder.empty() || fs::is_directory(folder, ec)) return {};
+  if (Status s = createPrivateDirectories(folder.parent_path()); !s) return s;
+  if (::mkdir(folder.c_str(), kFolderMode) != 0) {
+    if (errno == EEXIST && fs::is_directory(folder, ec)) return {};  // made meanwhile by another writer
+    return fail(ErrorCode::Io, folder.string() + ": cannot create: " + systemError(errno));
+  }
+  return syncDirectory(folder.parent_path());
+}
 
 Result<std::string> readFile(const fs::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -100,7 +137,7 @@ Status writeFileAtomically(const fs::path& path, std::span<const std::byte> byte
     ::unlink(temp.c_str());
     return fail(ErrorCode::Io, path.string() + ": rename failed: " + systemError(err));
   }
-  return {};
+  return syncDirectory(path.parent_path());
 }
 
 Status writeFileAtomically(const fs::path& path, std::string_view text) {
@@ -124,13 +161,14 @@ Result<StagingDirectory> StagingDirectory::create(const fs::path& finalPath) {
   if (!fs::is_directory(parent, ec))
     return fail(ErrorCode::NotFound, parent.string() + ": parent folder does not exist");
   fs::path staging = parent / ("." + finalPath.filename().string() + ".partial-" + uniqueSuffix());
-  if (!fs::create_directory(staging, ec))
-    return fail(ErrorCode::Io, staging.string() + ": cannot create: " + ec.message());
+  if (::mkdir(staging.c_str(), kFolderMode) != 0)
+    return fail(ErrorCode::Io, staging.string() + ": cannot create: " + systemError(errno));
   return StagingDirectory(std::move(staging), finalPath);
 }
 
 Status StagingDirectory::commit() {
   if (committed_) return fail(ErrorCode::InvalidState, final_.string() + ": already committed");
+  if (Status s = makeTreePrivate(staging_); !s) return s;
   // One syncfs for the whole folder instead of an fsync per file: the folder only becomes
   // visible under its final name once everything in it is on disk.
   const int fd = ::open(staging_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -145,14 +183,28 @@ Status StagingDirectory::commit() {
   fs::rename(staging_, final_, ec);
   if (ec) return fail(ErrorCode::Io, final_.string() + ": cannot move staged folder in place: " + ec.message());
   committed_ = true;
-  fs::path parent = final_.parent_path();
-  return syncPath(parent.empty() ? fs::path(".") : parent, O_RDONLY | O_DIRECTORY);
+  return syncDirectory(final_.parent_path());
 }
 
 StagingDirectory::~StagingDirectory() {
   if (committed_) return;
   std::error_code ec;
   fs::remove_all(staging_, ec);
+}
+
+Result<TemporaryDirectory> TemporaryDirectory::create(const fs::path& parent) {
+  fs::path folder = parent / ("work-" + uniqueSuffix());
+  if (::mkdir(folder.c_str(), kFolderMode) != 0)
+    return fail(ErrorCode::Io, folder.string() + ": cannot create: " + systemError(errno));
+  return TemporaryDirectory(std::move(folder));
+}
+
+TemporaryDirectory::TemporaryDirectory(TemporaryDirectory&& other) noexcept : path_(std::move(other.path_)) { other.path_.clear(); }
+
+TemporaryDirectory::~TemporaryDirectory() {
+  if (path_.empty()) return;
+  std::error_code ec;
+  fs::remove_all(path_, ec);
 }
 
 }  // namespace scanstation

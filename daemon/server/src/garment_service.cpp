@@ -108,18 +108,23 @@ GarmentService::GarmentService(Store& store, EventBus& events) : store_(store), 
 
 GarmentService::~GarmentService() = default;
 
-Result<GarmentService::Dressing*> GarmentService::dressing(const std::string& scanId) {
+Result<std::shared_ptr<GarmentService::Dressing>> GarmentService::dressing(const std::string& scanId) {
   auto scan = store_.findScan(scanId);
   if (!scan) return fail(scan.error());
   if (!*scan) return fail(ErrorCode::NotFound, "no scan " + scanId);
   if ((*scan)->state != ScanState::Ready)
     return fail(ErrorCode::InvalidState, "scan " + scanId + " is " + std::string(toString((*scan)->state)) +
                                              ": garments need its body, which a ready scan has");
-  std::erase(recent_, scanId);
-  recent_.push_back(scanId);
-  if (auto kept = dressings_.find(scanId); kept != dressings_.end()) return kept->second.get();
+  {
+    std::lock_guard kept(keptMutex_);
+    if (auto found = dressings_.find(scanId); found != dressings_.end()) {
+      std::erase(recent_, scanId);
+      recent_.push_back(scanId);
+      return found->second;
+    }
+  }
 
-  auto made = std::make_unique<Dressing>();
+  auto made = std::make_shared<Dressing>();
   auto stored = body::readSemanticBody(store_.scanFolder(scanId) / "body");
   if (!stored) return fail(stored.error());
   made->body = std::move(*stored);
@@ -128,11 +133,20 @@ Result<GarmentService::Dressing*> GarmentService::dressing(const std::string& sc
   auto form = garment::DressForm::create(made->body.surface, *levels);
   if (!form) return fail(form.error().context("scan " + scanId));
   made->form.emplace(std::move(*form));
+
+  std::lock_guard kept(keptMutex_);
+  // Kept only if the scan is still there: a deletion that finished while the body was read has
+  // already forgotten the scan, and would not again.
+  auto still = store_.findScan(scanId);
+  if (!still) return fail(still.error());
+  if (!*still) return fail(ErrorCode::NotFound, "no scan " + scanId + " (it was deleted)");
+  std::erase(recent_, scanId);
+  recent_.push_back(scanId);
   if (recent_.size() > kKeptDressings) {
     dressings_.erase(recent_.front());
     recent_.erase(recent_.begin());
   }
-  return (dressings_[scanId] = std::move(made)).get();
+  return dressings_[scanId] = std::move(made);
 }
 
 Result<const garment::Garment*> GarmentService::fitted(Dressing& dressing, const GarmentRow& row) {
@@ -223,25 +237,20 @@ Status GarmentService::storeRevision(Dressing& dressing, GarmentRow& row, Garmen
   if (!glb) return fail(glb.error());
   next.updatedAtMs = unixMillisecondsNow();
   if (!isNew) ++next.revision;
-  const fs::path folder = store_.garmentFolder(next);
-  std::error_code ec;
-  fs::create_directories(folder.parent_path(), ec);
-  if (ec) return fail(ErrorCode::Io, folder.parent_path().string() + ": cannot create: " + ec.message());
+  auto work = store_.workFolder();
+  if (!work) return fail(work.error());
+  const fs::path staged = work->path() / store_.garmentFolder(next).filename();
   {
-    // The revision's folder appears whole before its row names it; a crash before the row is
-    // written leaves a folder of no revision, which the next start removes.
-    auto staging = StagingDirectory::create(folder);
+    // The revision's folder is made whole outside the scan's folder; the store moves it in with
+    // its row, or refuses it once the scan's deletion has begun (its work folder removes it).
+    auto staging = StagingDirectory::create(staged);
     if (!staging) return fail(staging.error());
     const garment::GarmentRecord record{"scan " + row.scanId, row.over.empty() ? std::nullopt : std::optional(row.over)};
     if (Status s = garment::writeGarmentFiles(garment, record, staging->path()); !s) return s;
     if (Status s = writeFile(staging->path() / "garment.glb", std::as_bytes(std::span(*glb))); !s) return s;
     if (Status s = staging->commit(); !s) return s;
   }
-  if (Status s = isNew ? store_.insertGarment(next) : store_.updateGarment(next); !s) {
-    fs::remove_all(folder, ec);
-    return s;
-  }
-  if (!isNew) fs::remove_all(store_.garmentFolder(row), ec);
+  if (Status s = store_.commitGarment(next, staged, isNew ? std::nullopt : std::optional(row)); !s) return s;
   dressing.garments[row.id] = std::move(garment);
   row = next;
   events_.publish("garment", {{"scan", row.scanId}, {"id", row.id}, {"pattern", row.pattern}, {"revision", row.revision},
@@ -356,7 +365,10 @@ Status GarmentService::remove(const std::string& scanId, const std::string& id) 
   if (Status s = store_.deleteGarment(scanId, id); !s) return s;
   std::error_code ec;
   fs::remove_all(store_.garmentFolder(*row), ec);
-  if (auto kept = dressings_.find(scanId); kept != dressings_.end()) kept->second->garments.erase(id);
+  {
+    std::lock_guard kept(keptMutex_);
+    if (auto found = dressings_.find(scanId); found != dressings_.end()) found->second->garments.erase(id);
+  }
   events_.publish("garment", {{"scan", scanId}, {"id", id}, {"pattern", row->pattern}, {"change", "deleted"}}, scanId);
   return {};
 }
@@ -368,14 +380,12 @@ Result<std::string> GarmentService::garmentGlb(const std::string& scanId, const 
   return readFile(store_.garmentFolder(*row) / "garment.glb");
 }
 
-Result<Scene> GarmentService::sceneOf(const std::string& scanId) {
-  auto d = dressing(scanId);
-  if (!d) return fail(d.error());
+Result<Scene> GarmentService::sceneOf(Dressing& dressing, const std::string& scanId) {
   auto rows = store_.listGarments(scanId);
   if (!rows) return fail(rows.error());
-  Scene scene{{bodySceneMesh((*d)->body.surface)}};
+  Scene scene{{bodySceneMesh(dressing.body.surface)}};
   for (const GarmentRow& row : *rows) {
-    auto garment = fitted(**d, row);
+    auto garment = fitted(dressing, row);
     if (!garment) return fail(garment.error());
     scene.meshes.push_back(garmentSceneMesh(**garment));
   }
@@ -384,28 +394,26 @@ Result<Scene> GarmentService::sceneOf(const std::string& scanId) {
 
 Result<std::string> GarmentService::sceneGlb(const std::string& scanId) {
   std::lock_guard lock(mutex_);
-  auto scene = sceneOf(scanId);
+  auto d = dressing(scanId);
+  if (!d) return fail(d.error());
+  auto scene = sceneOf(**d, scanId);
   if (!scene) return fail(scene.error());
   return sceneToGlb(*scene);
 }
 
 Result<SceneObj> GarmentService::sceneObj(const std::string& scanId, const std::string& mtlFileName) {
   std::lock_guard lock(mutex_);
-  auto scene = sceneOf(scanId);
+  auto d = dressing(scanId);
+  if (!d) return fail(d.error());
+  auto scene = sceneOf(**d, scanId);
   if (!scene) return fail(scene.error());
   return sceneToObj(*scene, mtlFileName);
 }
 
 void GarmentService::forget(const std::string& scanId) {
-  std::lock_guard lock(mutex_);
+  std::lock_guard kept(keptMutex_);
   dressings_.erase(scanId);
   std::erase(recent_, scanId);
-}
-
-void GarmentService::forgetAll() {
-  std::lock_guard lock(mutex_);
-  dressings_.clear();
-  recent_.clear();
 }
 
 }  // namespace scanstation::server

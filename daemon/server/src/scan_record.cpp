@@ -52,6 +52,18 @@ std::string rfc3339(std::int64_t unixMs) {
   return std::string(text, n) + millis;
 }
 
+namespace {
+
+nlohmann::json consentToJson(const Consent& consent) {
+  auto orNull = [](bool recorded, auto value) { return recorded ? nlohmann::json(value) : nlohmann::json(nullptr); };
+  return {{"version", orNull(!consent.version.empty(), consent.version)},
+          {"retention_seconds", orNull(consent.retentionSeconds > 0, consent.retentionSeconds)},
+          {"at", orNull(consent.atMs > 0, rfc3339(consent.atMs))},
+          {"field_recording", consent.fieldRecording}};
+}
+
+}  // namespace
+
 nlohmann::json scanToJson(const ScanRecord& scan) {
   nlohmann::json json = {{"id", scan.id},
                          {"kind", toString(scan.kind)},
@@ -59,7 +71,9 @@ nlohmann::json scanToJson(const ScanRecord& scan) {
                          {"stage", scan.stage},
                          {"progress", scan.progress},
                          {"created_at", rfc3339(scan.createdAtMs)},
-                         {"updated_at", rfc3339(scan.updatedAtMs)}};
+                         {"updated_at", rfc3339(scan.updatedAtMs)},
+                         {"consent", consentToJson(scan.consent)},
+                         {"keep_frames", scan.keepFrames}};
   if (scan.state == ScanState::Failed) json["failure"] = scan.failure;
   return json;
 }

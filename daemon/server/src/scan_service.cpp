@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 #include "scanstation/body/semantic_body.hpp"
 #include "scanstation/body/surface_sections.hpp"
 #include "scanstation/common/files.hpp"
@@ -10,6 +12,7 @@
 #include "scanstation/pipeline/processed_scan.hpp"
 #include "scanstation/server/access.hpp"
 #include "scanstation/server/body_glb.hpp"
+#include "scanstation/server/garment_service.hpp"
 
 namespace scanstation::server {
 namespace {
@@ -23,21 +26,45 @@ bool isFault(RigEventKind kind) {
   return kind != RigEventKind::InterlockClosed && kind != RigEventKind::HeadReconnected;
 }
 
+// What a customer's request must say of their consent for it to be kept.
+Status checkConsent(const Consent& consent) {
+  if (consent.version.empty())
+    return fail(ErrorCode::InvalidInput, "consent_version: missing: the version of the consent text the customer agreed to");
+  if (consent.retentionSeconds <= 0)
+    return fail(ErrorCode::InvalidInput, "consent retention: missing: how long the customer was told their data is kept");
+  if (consent.atMs <= 0) return fail(ErrorCode::InvalidInput, "consent time: missing: when the customer agreed");
+  return {};
+}
+
 }  // namespace
 
-Result<std::unique_ptr<ScanService>> ScanService::create(Store& store, EventBus& events, std::unique_ptr<Rig> rig,
-                                                         ScanServiceOptions options) {
+bool keepsFrames(const ScanRequest& request, bool stationFieldRecordings) {
+  if (request.kind == ScanKind::Test) return request.keepFrames;
+  return request.consent.fieldRecording && stationFieldRecordings;
+}
+
+bool isExpired(const ScanRecord& scan, std::chrono::seconds stationRetention, std::int64_t nowMs) {
+  if (scan.kind != ScanKind::Customer) return false;
+  std::int64_t retentionMs = std::chrono::duration_cast<std::chrono::milliseconds>(stationRetention).count();
+  if (scan.consent.retentionSeconds > 0) retentionMs = std::min(retentionMs, scan.consent.retentionSeconds * 1000);
+  return scan.createdAtMs < nowMs - retentionMs;
+}
+
+Result<std::unique_ptr<ScanService>> ScanService::create(Store& store, EventBus& events, GarmentService& garments,
+                                                         std::unique_ptr<Rig> rig, ScanServiceOptions options) {
   if (auto ok = rig->open(); !ok) return fail(ok.error().context("rig " + options.rigBackend));
   auto heads = rig->heads();
   rig->close();
   if (!heads) return fail(heads.error().context("rig " + options.rigBackend));
-  return std::unique_ptr<ScanService>(new ScanService(store, events, std::move(rig), std::move(options), std::move(*heads)));
+  return std::unique_ptr<ScanService>(
+      new ScanService(store, events, garments, std::move(rig), std::move(options), std::move(*heads)));
 }
 
-ScanService::ScanService(Store& store, EventBus& events, std::unique_ptr<Rig> rig, ScanServiceOptions options,
-                         std::vector<HeadInfo> heads)
+ScanService::ScanService(Store& store, EventBus& events, GarmentService& garments, std::unique_ptr<Rig> rig,
+                         ScanServiceOptions options, std::vector<HeadInfo> heads)
     : store_(store),
       events_(events),
+      garments_(garments),
       rig_(std::move(rig)),
       options_(std::move(options)),
       processor_(rig_->definition()),
@@ -50,24 +77,35 @@ ScanService::~ScanService() {
   if (worker_.joinable()) worker_.join();
 }
 
-Result<StartedScan> ScanService::start(ScanKind kind, const std::string& actor) {
+Result<StartedScan> ScanService::start(const ScanRequest& request, const std::string& actor) {
+  StartedScan started;
+  started.scan.id = randomHex(kIdBytes);
+  started.scan.kind = request.kind;
+  started.scan.createdAtMs = started.scan.updatedAtMs = unixMillisecondsNow();
+  started.scan.keepFrames = keepsFrames(request, options_.fieldRecordings);
+  if (request.kind == ScanKind::Customer) {
+    if (Status s = checkConsent(request.consent); !s) return fail(s.error());
+    if (request.keepFrames)
+      return fail(ErrorCode::InvalidInput, "keep_frames: only an operator's test scan keeps its frames on request; a customer's "
+                                           "are kept only with the field-recording consent");
+    started.scan.consent = request.consent;
+  } else {
+    started.scan.consent = {std::string(kOperatorTestConsent), 0, started.scan.createdAtMs, false};
+  }
+
   std::lock_guard lock(mutex_);
   if (stopping_) return fail(ErrorCode::InvalidState, "the daemon is stopping and takes no new scans");
   if (current_)
     return fail(ErrorCode::InvalidState, "scan " + current_->id + " is " + std::string(toString(current_->state)) +
                                              ": one scan at a time");
-  StartedScan started;
-  started.scan.id = randomHex(kIdBytes);
-  started.scan.kind = kind;
-  started.scan.createdAtMs = started.scan.updatedAtMs = unixMillisecondsNow();
   std::optional<std::string> digest;
-  if (kind == ScanKind::Customer) {
+  if (request.kind == ScanKind::Customer) {
     started.token = randomHex(kTokenBytes);
     digest = tokenDigest(started.token);
   }
   if (auto ok = store_.insertScan(started.scan, digest); !ok) return fail(ok.error());
   if (auto ok = store_.audit({started.scan.createdAtMs, actor, "scan-created", started.scan.id,
-                              std::string(toString(kind))});
+                              std::string(toString(request.kind)) + ", consent " + started.scan.consent.version});
       !ok)
     return fail(ok.error());
   current_ = started.scan;
@@ -79,54 +117,67 @@ Result<StartedScan> ScanService::start(ScanKind kind, const std::string& actor) 
   return started;
 }
 
+void ScanService::auditAfterTheFact(const AuditEntry& entry) {
+  if (auto ok = store_.audit(entry); !ok)
+    logger("daemon")->error("audit: {} of scan {} by {} not recorded: {}", entry.action, entry.scanId, entry.actor,
+                            ok.error().message);
+}
+
 Status ScanService::removeScan(const ScanRecord& scan, const std::string& actor, const std::string& action) {
+  {
+    // Checked again at the deletion: only a scan that is not being worked on goes.
+    std::lock_guard lock(mutex_);
+    if (current_ && current_->id == scan.id)
+      return fail(ErrorCode::InvalidState, "scan " + scan.id + " is " + std::string(toString(current_->state)) +
+                                               ": it can be deleted once it is ready or failed");
+  }
   if (auto ok = store_.deleteScan(scan.id); !ok) return ok;
-  if (auto ok = store_.audit({unixMillisecondsNow(), actor, action, scan.id, std::string(toString(scan.kind))}); !ok)
-    return ok;
+  garments_.forget(scan.id);
+  // The data is gone: what follows only tells of it, and cannot undo the deletion's success.
+  auditAfterTheFact({unixMillisecondsNow(), actor, action, scan.id, std::string(toString(scan.kind))});
   events_.publish("scan", {{"id", scan.id}, {"state", "deleted"}, {"by", actor}}, scan.id);
   logger("daemon")->info("scan {} deleted by {}", scan.id, actor);
   return {};
 }
 
 Status ScanService::remove(const std::string& id, const std::string& actor) {
-  // Held throughout, so that the scan cannot become the running one meanwhile.
-  std::lock_guard lock(mutex_);
-  if (current_ && current_->id == id)
-    return fail(ErrorCode::InvalidState, "scan " + id + " is " + std::string(toString(current_->state)) +
-                                             ": it can be deleted once it is ready or failed");
   auto scan = store_.findScan(id);
   if (!scan) return fail(scan.error());
   if (!*scan) return fail(ErrorCode::NotFound, "no scan " + id);
   return removeScan(**scan, actor, "scan-deleted");
 }
 
-Result<std::size_t> ScanService::removeAll(const std::string& actor) {
-  std::lock_guard lock(mutex_);
-  auto scans = store_.listScans();
-  if (!scans) return fail(scans.error());
-  std::size_t removed = 0;
-  for (const ScanRecord& scan : *scans) {
-    if (current_ && current_->id == scan.id) continue;
-    if (auto ok = removeScan(scan, actor, "scan-deleted-in-bulk"); !ok) return fail(ok.error());
-    ++removed;
+Result<Removal> ScanService::removeEach(const std::function<bool(const ScanRecord&)>& chosen, const std::string& actor,
+                                        const std::string& action) {
+  std::vector<ScanRecord> doomed;
+  {
+    // Under the lock, so that the list and the running scan agree; the deletions come after it.
+    std::lock_guard lock(mutex_);
+    auto scans = store_.listScans();
+    if (!scans) return fail(scans.error());
+    for (ScanRecord& scan : *scans)
+      if (!(current_ && current_->id == scan.id) && chosen(scan)) doomed.push_back(std::move(scan));
   }
-  return removed;
+  Removal removal;
+  for (const ScanRecord& scan : doomed) {
+    if (Status s = removeScan(scan, actor, action); !s) {
+      ++removal.failed;
+      logger("daemon")->error("{}: scan {} could not be deleted: {}", action, scan.id, s.error().message);
+      continue;
+    }
+    ++removal.removed;
+  }
+  return removal;
 }
 
-Result<std::size_t> ScanService::removeExpired() {
-  std::lock_guard lock(mutex_);
-  auto scans = store_.listScans();
-  if (!scans) return fail(scans.error());
-  const std::int64_t cutoff =
-      unixMillisecondsNow() - std::chrono::duration_cast<std::chrono::milliseconds>(options_.retention).count();
-  std::size_t removed = 0;
-  for (const ScanRecord& scan : *scans) {
-    if (scan.kind != ScanKind::Customer || scan.createdAtMs >= cutoff) continue;
-    if (current_ && current_->id == scan.id) continue;
-    if (auto ok = removeScan(scan, "retention", "scan-expired"); !ok) return fail(ok.error());
-    ++removed;
-  }
-  return removed;
+Result<Removal> ScanService::removeAll(const std::string& actor) {
+  return removeEach([](const ScanRecord&) { return true; }, actor, "scan-deleted-in-bulk");
+}
+
+Result<Removal> ScanService::removeExpired() {
+  const std::int64_t now = unixMillisecondsNow();
+  return removeEach([&](const ScanRecord& scan) { return isExpired(scan, options_.retention, now); }, "retention",
+                    "scan-expired");
 }
 
 StationSnapshot ScanService::snapshot() const {
@@ -221,10 +272,11 @@ void ScanService::runScan(ScanRecord scan) {
 }
 
 Status ScanService::runStages(ScanRecord& scan) {
-  const std::filesystem::path folder = store_.scanFolder(scan.id);
-  std::error_code ec;
-  std::filesystem::create_directories(folder, ec);
-  if (ec) return fail(ErrorCode::Io, folder.string() + ": cannot create: " + ec.message());
+  // Everything of the capture is made here, outside the scan's folder; what the scan keeps is
+  // moved in, and the rest goes with the folder when this returns (or at the next start).
+  auto work = store_.workFolder();
+  if (!work) return fail(work.error());
+  const std::filesystem::path recording = work->path() / "recording";
   auto stopped = [&] { return fail(ErrorCode::Aborted, "stopped: the daemon was shut down"); };
   if (stopping()) return stopped();
 
@@ -236,18 +288,18 @@ Status ScanService::runStages(ScanRecord& scan) {
     advance(scan, ScanState::Capturing, "capture", double(done) / double(groups));
   };
   capture.onEvent = [this](const RigEvent& event) { onRigEvent(event); };
-  auto captured = captureRecording(*rig_, folder / "recording", capture);
+  auto captured = captureRecording(*rig_, recording, capture);
   if (!captured) return fail(stopping() ? stopped().error() : captured.error());
   if (stopping()) return stopped();
 
   advance(scan, ScanState::Processing, "process", 0);
-  auto recording = Recording::open(folder / "recording");
-  if (!recording) return fail(recording.error());
-  auto frames = loadCaptures(*recording);
+  auto opened = Recording::open(recording);
+  if (!opened) return fail(opened.error());
+  auto frames = loadCaptures(*opened);
   if (!frames) return fail(frames.error());
   auto processed = processor_.process(*frames);
   if (!processed) return fail(processed.error());
-  if (auto ok = writeProcessedScan(*processed, folder / "processed"); !ok) return ok;
+  frames->clear();  // the frames in memory, too, go as soon as they are not needed
   if (stopping()) return stopped();
 
   advance(scan, ScanState::Processing, "body", 0);
@@ -255,13 +307,33 @@ Status ScanService::runStages(ScanRecord& scan) {
   if (!sections) return fail(sections.error());
   auto built = body::buildSemanticBody(**sections, {});
   if (!built) return fail(built.error());
-  if (auto ok = body::writeSemanticBody(*built, folder / "body"); !ok) return ok;
+  if (auto ok = body::writeSemanticBody(*built, work->path() / "body"); !ok) return ok;
+  if (auto ok = store_.moveIntoScan(scan.id, work->path() / "body", "body"); !ok) return ok;
+  // The body is built: the frames are not needed any more.
+  if (auto ok = keepFramesIfAsked(scan, recording); !ok) return ok;
   if (stopping()) return stopped();
 
   advance(scan, ScanState::Processing, "export", 0);
   auto glb = bodyToGlb(built->surface);
   if (!glb) return fail(glb.error());
-  return writeFileAtomically(folder / "body.glb", *glb);
+  if (auto ok = writeFileAtomically(work->path() / "body.glb", *glb); !ok) return ok;
+  return store_.moveIntoScan(scan.id, work->path() / "body.glb", "body.glb");
+}
+
+Status ScanService::keepFramesIfAsked(const ScanRecord& scan, const std::filesystem::path& recording) {
+  if (!scan.keepFrames) {
+    std::error_code ec;
+    std::filesystem::remove_all(recording, ec);
+    if (ec) return fail(ErrorCode::Io, recording.string() + ": the raw frames cannot be deleted: " + ec.message());
+    return {};
+  }
+  // Audited before they are kept: frames that are kept are never kept unaudited.
+  const bool test = scan.kind == ScanKind::Test;
+  if (auto ok = store_.audit({unixMillisecondsNow(), test ? "operator" : "customer", "frames-kept", scan.id,
+                              test ? "asked for this test scan" : "field-recording consent, on a station that keeps field recordings"});
+      !ok)
+    return ok;
+  return store_.moveIntoScan(scan.id, recording, "recording");
 }
 
 void ScanService::onRigEvent(const RigEvent& event) {

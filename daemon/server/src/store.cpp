@@ -1,18 +1,31 @@
 #include "scanstation/server/store.hpp"
 
 #include <sqlite3.h>
+#include <sys/stat.h>
 
-#include <chrono>
-#include <set>
+#include <fcntl.h>
+#include <unistd.h>
 
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "scanstation/common/logging.hpp"
+#include "scanstation/server/access.hpp"
 
 namespace scanstation::server {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr int kSchemaVersion = 4;  // 2: garments; 3: sketched garments' outlines; 4: garments' colours
+// 2: garments; 3: sketched garments' outlines; 4: garments' colours; 5: the consent of each scan and
+// whether it keeps its frames
+constexpr int kSchemaVersion = 5;
 constexpr int kGarmentsSchemaVersion = 2;
 constexpr int kColoursSchemaVersion = 4;
+constexpr int kConsentSchemaVersion = 5;
+constexpr const char* kDeletedPrefix = "sha256:";
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS scans (
@@ -23,7 +36,12 @@ CREATE TABLE IF NOT EXISTS scans (
   progress REAL NOT NULL DEFAULT 0,
   failure TEXT NOT NULL DEFAULT '',
   created_at_ms INTEGER NOT NULL,
-  updated_at_ms INTEGER NOT NULL
+  updated_at_ms INTEGER NOT NULL,
+  consent_version TEXT NOT NULL DEFAULT '',
+  consent_retention_seconds INTEGER NOT NULL DEFAULT 0,
+  consent_at_ms INTEGER NOT NULL DEFAULT 0,
+  field_recording_consent INTEGER NOT NULL DEFAULT 0,
+  keep_frames INTEGER NOT NULL DEFAULT 0
 );
 CREATE TABLE IF NOT EXISTS sessions (
   token_sha256 TEXT PRIMARY KEY,
@@ -111,7 +129,9 @@ Statement& bindProgress(Statement& statement, int first, const ScanRecord& scan)
       .bind(first + 4, scan.updatedAtMs);
 }
 
-constexpr const char* kScanColumns = "id, kind, state, stage, progress, failure, created_at_ms, updated_at_ms";
+constexpr const char* kScanColumns =
+    "id, kind, state, stage, progress, failure, created_at_ms, updated_at_ms, consent_version, consent_retention_seconds, "
+    "consent_at_ms, field_recording_consent, keep_frames";
 
 Result<ScanRecord> scanFromRow(const Statement& row) {
   ScanRecord scan;
@@ -128,6 +148,8 @@ Result<ScanRecord> scanFromRow(const Statement& row) {
   scan.failure = row.text(5);
   scan.createdAtMs = row.integer(6);
   scan.updatedAtMs = row.integer(7);
+  scan.consent = {row.text(8), row.integer(9), row.integer(10), row.integer(11) != 0};
+  scan.keepFrames = row.integer(12) != 0;
   return scan;
 }
 
@@ -152,6 +174,65 @@ std::size_t removeLeftoversIn(const fs::path& folder) {
   return removed;
 }
 
+std::size_t removeEverythingIn(const fs::path& folder) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder, ec))
+    if (fs::remove_all(entry.path(), ec) > 0) ++removed;
+  return removed;
+}
+
+// Takes away whatever others may do with `path` beyond `mode` (an existing data folder of 0755,
+// a database made before its modes were set); returns the mode it had when it was looser.
+Result<std::optional<mode_t>> tighten(const fs::path& path, mode_t mode) {
+  struct stat info{};
+  if (::stat(path.c_str(), &info) != 0) {
+    if (errno == ENOENT) return std::optional<mode_t>();
+    return fail(ErrorCode::Io, path.string() + ": cannot read its mode: " + std::strerror(errno));
+  }
+  const mode_t had = info.st_mode & 07777;
+  if ((had & ~mode) == 0) return std::optional<mode_t>();
+  if (::chmod(path.c_str(), had & mode) != 0)
+    return fail(ErrorCode::Io, path.string() + ": cannot make private (mode " + fmt::format("{:o}", had) + "): " + std::strerror(errno));
+  return std::optional<mode_t>(had);
+}
+
+// The data folder private (0700), created so or tightened with a warning; scans.db 0600 before
+// SQLite opens it, which gives its -wal and -shm the database's own mode.
+Status makeDataFolderPrivate(const fs::path& dataFolder) {
+  if (Status s = createPrivateDirectories(dataFolder / "scans"); !s) return s;
+  if (Status s = createPrivateDirectories(dataFolder / "work"); !s) return s;
+  auto folder = tighten(dataFolder, 0700);
+  if (!folder) return fail(folder.error());
+  if (*folder)
+    logger("store")->warn("{}: the data folder was open to others (mode {:o}); now 0700", dataFolder.string(), **folder);
+  const fs::path database = dataFolder / "scans.db";
+  const int fd = ::open(database.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+  if (fd < 0) return fail(ErrorCode::Io, database.string() + ": cannot create: " + std::strerror(errno));
+  ::close(fd);
+  for (const char* name : {"scans.db", "scans.db-wal", "scans.db-shm"}) {
+    auto file = tighten(dataFolder / name, 0600);
+    if (!file) return fail(file.error());
+    if (*file) logger("store")->warn("{}: was open to others (mode {:o}); now 0600", (dataFolder / name).string(), **file);
+  }
+  return {};
+}
+
+// Renamed first, so that a crash half-way through the removal leaves a leftover that the next
+// start removes, never a scan folder with some of its files. A leftover of an earlier try goes too.
+Status removeFolder(const fs::path& folder) {
+  const fs::path doomed = folder.parent_path() / (".deleting-" + folder.filename().string());
+  std::error_code ec;
+  fs::remove_all(doomed, ec);
+  if (ec) return fail(ErrorCode::Io, doomed.string() + ": cannot remove: " + ec.message());
+  if (!fs::exists(folder, ec)) return {};
+  fs::rename(folder, doomed, ec);
+  if (ec) return fail(ErrorCode::Io, folder.string() + ": cannot remove: " + ec.message());
+  fs::remove_all(doomed, ec);
+  if (ec) return fail(ErrorCode::Io, doomed.string() + ": cannot remove: " + ec.message());
+  return syncDirectory(folder.parent_path());
+}
+
 }  // namespace
 
 std::int64_t unixMillisecondsNow() {
@@ -159,14 +240,14 @@ std::int64_t unixMillisecondsNow() {
       .count();
 }
 
+std::string deletedScanReference(const std::string& scanId) { return kDeletedPrefix + tokenDigest(scanId); }
+
 Store::Store(fs::path dataFolder, sqlite3* db) : dataFolder_(std::move(dataFolder)), db_(db) {}
 
 Store::~Store() { sqlite3_close_v2(db_); }
 
 Result<std::unique_ptr<Store>> Store::open(const fs::path& dataFolder) {
-  std::error_code ec;
-  fs::create_directories(dataFolder / "scans", ec);
-  if (ec) return fail(ErrorCode::Io, (dataFolder / "scans").string() + ": cannot create: " + ec.message());
+  if (Status s = makeDataFolderPrivate(dataFolder); !s) return fail(s.error());
   const fs::path file = dataFolder / "scans.db";
   sqlite3* db = nullptr;
   if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX, nullptr) !=
@@ -181,6 +262,15 @@ Result<std::unique_ptr<Store>> Store::open(const fs::path& dataFolder) {
   // power cut, which a customer's deletion must.
   for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL", "PRAGMA foreign_keys=ON"})
     if (auto ok = store->execute(pragma); !ok) return fail(ok.error());
+  {
+    // What is deleted is overwritten with zeros, not left in free pages and cells for anyone who
+    // reads the file. Checked, not assumed: a SQLite that ignores it must not hold biometric data.
+    Statement secure(db, "PRAGMA secure_delete=ON");
+    auto on = secure.step();
+    if (!on) return fail(on.error());
+    if (!*on || secure.integer(0) != 1)
+      return fail(ErrorCode::Unsupported, file.string() + ": this SQLite does not overwrite deleted content (PRAGMA secure_delete)");
+  }
   std::int64_t found = 0;
   {
     Statement version(db, "PRAGMA user_version");
@@ -191,20 +281,64 @@ Result<std::unique_ptr<Store>> Store::open(const fs::path& dataFolder) {
   if (found > kSchemaVersion)
     return fail(ErrorCode::Unsupported, file.string() + ": schema version " + std::to_string(found) +
                                             " is newer than this daemon's " + std::to_string(kSchemaVersion));
-  // The schema and any move from an older one in one transaction: a crash half-way leaves the
-  // database as it was, never with a column added and its version not moved on.
-  if (auto ok = store->execute("BEGIN IMMEDIATE"); !ok) return fail(ok.error());
-  if (auto ok = store->execute(kSchema); !ok) return fail(ok.error());
-  // A garments table made before sketched garments has no outlines: its garments are all pattern
-  // ones; one made before colours could be chosen has garments in their patterns' own.
-  if (found == kGarmentsSchemaVersion)
-    if (auto ok = store->execute("ALTER TABLE garments ADD COLUMN sketch TEXT NOT NULL DEFAULT ''"); !ok) return fail(ok.error());
-  if (found >= kGarmentsSchemaVersion && found < kColoursSchemaVersion)
-    if (auto ok = store->execute("ALTER TABLE garments ADD COLUMN colour TEXT NOT NULL DEFAULT ''"); !ok) return fail(ok.error());
-  if (auto ok = store->execute("PRAGMA user_version=" + std::to_string(kSchemaVersion)); !ok) return fail(ok.error());
-  if (auto ok = store->execute("COMMIT"); !ok) return fail(ok.error());
+  if (auto ok = store->migrate(found); !ok) return fail(ok.error().context(file.string()));
   if (auto ok = store->recover(); !ok) return fail(ok.error());
   return store;
+}
+
+Status Store::migrate(std::int64_t found) {
+  // The schema and any move from an older one in one transaction: a crash half-way leaves the
+  // database as it was, never with a column added and its version not moved on.
+  if (auto ok = execute("BEGIN IMMEDIATE"); !ok) return ok;
+  auto steps = [&]() -> Status {
+    if (auto ok = execute(kSchema); !ok) return ok;
+    // A garments table made before sketched garments has no outlines: its garments are all
+    // pattern ones; one made before colours could be chosen has garments in their patterns' own.
+    if (found == kGarmentsSchemaVersion)
+      if (auto ok = execute("ALTER TABLE garments ADD COLUMN sketch TEXT NOT NULL DEFAULT ''"); !ok) return ok;
+    if (found >= kGarmentsSchemaVersion && found < kColoursSchemaVersion)
+      if (auto ok = execute("ALTER TABLE garments ADD COLUMN colour TEXT NOT NULL DEFAULT ''"); !ok) return ok;
+    // Scans from before consents were kept: the customer agreed (a scan needed it) when the scan
+    // was made, to a text and a retention not recorded; a test scan's consent is the operator's.
+    if (found >= 1 && found < kConsentSchemaVersion)
+      for (const char* sql : {"ALTER TABLE scans ADD COLUMN consent_version TEXT NOT NULL DEFAULT ''",
+                              "ALTER TABLE scans ADD COLUMN consent_retention_seconds INTEGER NOT NULL DEFAULT 0",
+                              "ALTER TABLE scans ADD COLUMN consent_at_ms INTEGER NOT NULL DEFAULT 0",
+                              "ALTER TABLE scans ADD COLUMN field_recording_consent INTEGER NOT NULL DEFAULT 0",
+                              "ALTER TABLE scans ADD COLUMN keep_frames INTEGER NOT NULL DEFAULT 0",
+                              "UPDATE scans SET consent_at_ms = created_at_ms, "
+                              "consent_version = CASE kind WHEN 'test' THEN 'operator-test' ELSE '' END"})
+        if (auto ok = execute(sql); !ok) return ok;
+    if (found >= 1 && found < kConsentSchemaVersion)
+      if (auto ok = pseudonymiseDeletedScans(); !ok) return ok;
+    return execute("PRAGMA user_version=" + std::to_string(kSchemaVersion));
+  };
+  if (Status ok = steps(); !ok) {
+    (void)execute("ROLLBACK");
+    return fail(ok.error().context("moving schema " + std::to_string(found) + " on to " + std::to_string(kSchemaVersion)));
+  }
+  return execute("COMMIT");
+}
+
+Status Store::pseudonymiseDeletedScans() {
+  // Ids of scans deleted before the audit log stopped naming them; each rewritten on its own,
+  // since SQLite has no SHA-256 to do it in one statement.
+  std::vector<std::string> gone;
+  {
+    Statement select(db_, "SELECT DISTINCT scan_id FROM audit WHERE scan_id <> '' AND scan_id NOT LIKE 'sha256:%' "
+                          "AND scan_id NOT IN (SELECT id FROM scans)");
+    for (;;) {
+      auto row = select.step();
+      if (!row) return fail(row.error());
+      if (!*row) break;
+      gone.push_back(select.text(0));
+    }
+  }
+  for (const std::string& id : gone) {
+    Statement update(db_, "UPDATE audit SET scan_id = ? WHERE scan_id = ?");
+    if (Status ok = update.bind(1, deletedScanReference(id)).bind(2, id).run(); !ok) return ok;
+  }
+  return {};
 }
 
 Status Store::execute(const std::string& sql) const {
@@ -227,6 +361,8 @@ Status Store::recover() {
     if (auto ok = removeScanFiles(scan.id); !ok) return ok;
     ++recovery_.interruptedScans;
   }
+  // Work in progress of the last run: nothing there was ever part of a scan (its raw frames too).
+  recovery_.removedLeftovers += removeEverythingIn(dataFolder_ / "work");
   const fs::path root = dataFolder_ / "scans";
   recovery_.removedLeftovers += removeLeftoversIn(root);
   std::error_code ec;
@@ -243,6 +379,8 @@ Status Store::recover() {
     recovery_.removedLeftovers += removeLeftoversIn(entry.path());
     if (auto ok = removeStaleGarmentFolders(id); !ok) return ok;
   }
+  // A crash between a deletion and its WAL's truncation leaves deleted bytes there.
+  truncateWal();
   return {};
 }
 
@@ -261,23 +399,72 @@ Status Store::removeStaleGarmentFolders(const std::string& scanId) {
   return {};
 }
 
+void Store::truncateWal() {
+  Statement checkpoint(db_, "PRAGMA wal_checkpoint(TRUNCATE)");
+  auto row = checkpoint.step();
+  // Busy (1) when a reader holds an old snapshot: then the WAL keeps its bytes until the next try.
+  if (!row) logger("store")->error("{}: the WAL could not be truncated: {}", dataFolder_.string(), row.error().message);
+  else if (*row && checkpoint.integer(0) != 0)
+    logger("store")->warn("{}: the WAL could not be truncated now (a reader holds it); it is at the next deletion", dataFolder_.string());
+}
+
+Result<TemporaryDirectory> Store::workFolder() const { return TemporaryDirectory::create(dataFolder_ / "work"); }
+
+Result<bool> Store::writable(const std::string& id) const {
+  if (deleting_.contains(id)) return false;
+  Statement select(db_, "SELECT 1 FROM scans WHERE id = ?");
+  select.bind(1, id);
+  return select.step();
+}
+
+Status Store::moveInto(const std::string& id, const fs::path& complete, const fs::path& target) {
+  auto open = writable(id);
+  if (!open) return fail(open.error());
+  if (!*open) return fail(ErrorCode::NotFound, "no scan " + id + " (it was deleted): " + target.filename().string() + " not kept");
+  if (Status s = createPrivateDirectories(target.parent_path()); !s) return s;
+  std::error_code ec;
+  if (fs::exists(target, ec)) return fail(ErrorCode::InvalidState, target.string() + ": already there; not replaced");
+  fs::rename(complete, target, ec);
+  if (ec) return fail(ErrorCode::Io, target.string() + ": cannot move in from " + complete.string() + ": " + ec.message());
+  return syncDirectory(target.parent_path());
+}
+
+Status Store::moveIntoScan(const std::string& id, const fs::path& complete, const fs::path& relative) {
+  std::lock_guard lock(mutex_);
+  return moveInto(id, complete, scanFolder(id) / relative);
+}
+
 fs::path Store::garmentFolder(const GarmentRow& garment) const {
   return scanFolder(garment.scanId) / "garments" / (garment.id + "." + std::to_string(garment.revision));
 }
 
-Status Store::insertGarment(const GarmentRow& g) {
-  std::lock_guard lock(mutex_);
-  Statement insert(db_, "INSERT INTO garments (id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms, sketch, colour) "
-                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  return insert.bind(1, g.id).bind(2, g.scanId).bind(3, g.pattern).bind(4, g.parameters).bind(5, g.over).bind(6, g.revision)
-      .bind(7, g.createdAtMs).bind(8, g.updatedAtMs).bind(9, g.sketch).bind(10, g.colour).run();
-}
-
-Status Store::updateGarment(const GarmentRow& g) {
-  std::lock_guard lock(mutex_);
+Status Store::writeGarmentRow(const GarmentRow& g, bool isNew) {
+  if (isNew) {
+    Statement insert(db_, "INSERT INTO garments (id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms, sketch, colour) "
+                          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    return insert.bind(1, g.id).bind(2, g.scanId).bind(3, g.pattern).bind(4, g.parameters).bind(5, g.over).bind(6, g.revision)
+        .bind(7, g.createdAtMs).bind(8, g.updatedAtMs).bind(9, g.sketch).bind(10, g.colour).run();
+  }
   Statement update(db_, "UPDATE garments SET parameters = ?, sketch = ?, colour = ?, revision = ?, updated_at_ms = ? WHERE scan_id = ? AND id = ?");
   return update.bind(1, g.parameters).bind(2, g.sketch).bind(3, g.colour).bind(4, g.revision).bind(5, g.updatedAtMs).bind(6, g.scanId)
       .bind(7, g.id).run();
+}
+
+Status Store::commitGarment(const GarmentRow& garment, const fs::path& complete, const std::optional<GarmentRow>& replaced) {
+  const fs::path folder = garmentFolder(garment);
+  {
+    std::lock_guard lock(mutex_);
+    if (Status s = moveInto(garment.scanId, complete, folder); !s) return s;
+    if (Status s = writeGarmentRow(garment, !replaced); !s) {
+      // No row names it: it goes (or the next start removes it).
+      std::error_code ec;
+      fs::remove_all(folder, ec);
+      return s;
+    }
+  }
+  // The revision before is named by no row any more; a crash before this leaves it to the next start.
+  if (replaced) (void)removeFolder(garmentFolder(*replaced));
+  return {};
 }
 
 Status Store::deleteGarment(const std::string& scanId, const std::string& id) {
@@ -312,10 +499,13 @@ Result<std::vector<GarmentRow>> Store::listGarments(const std::string& scanId) c
 Status Store::insertScan(const ScanRecord& scan, const std::optional<std::string>& tokenHash) {
   std::lock_guard lock(mutex_);
   if (auto ok = execute("BEGIN IMMEDIATE"); !ok) return ok;
-  Statement insert(db_, "INSERT INTO scans (id, kind, created_at_ms, state, stage, progress, failure, updated_at_ms) "
-                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
-  insert.bind(1, scan.id).bind(2, std::string(toString(scan.kind))).bind(3, scan.createdAtMs);
-  Status ok = bindProgress(insert, 4, scan).run();
+  Statement insert(db_, "INSERT INTO scans (id, kind, created_at_ms, consent_version, consent_retention_seconds, consent_at_ms, "
+                        "field_recording_consent, keep_frames, state, stage, progress, failure, updated_at_ms) "
+                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  insert.bind(1, scan.id).bind(2, std::string(toString(scan.kind))).bind(3, scan.createdAtMs).bind(4, scan.consent.version)
+      .bind(5, scan.consent.retentionSeconds).bind(6, scan.consent.atMs).bind(7, std::int64_t(scan.consent.fieldRecording))
+      .bind(8, std::int64_t(scan.keepFrames));
+  Status ok = bindProgress(insert, 9, scan).run();
   if (ok && tokenHash) {
     Statement session(db_, "INSERT INTO sessions (token_sha256, scan_id, created_at_ms) VALUES (?, ?, ?)");
     ok = session.bind(1, *tokenHash).bind(2, scan.id).bind(3, scan.createdAtMs).run();
@@ -369,32 +559,56 @@ Result<std::optional<std::string>> Store::scanOfToken(const std::string& tokenHa
   return std::optional<std::string>(select.text(0));
 }
 
-Status Store::removeScanFiles(const std::string& id) const {
-  const fs::path folder = scanFolder(id);
-  std::error_code ec;
-  if (!fs::exists(folder, ec)) return {};
-  // Renamed first, so that a crash half-way through the removal leaves a leftover that the
-  // next start removes, never a scan folder with some of its files.
-  const fs::path doomed = folder.parent_path() / (".deleting-" + id);
-  fs::rename(folder, doomed, ec);
-  if (ec) return fail(ErrorCode::Io, folder.string() + ": cannot remove: " + ec.message());
-  fs::remove_all(doomed, ec);
-  if (ec) return fail(ErrorCode::Io, doomed.string() + ": cannot remove: " + ec.message());
+Status Store::removeScanFiles(const std::string& id) const { return removeFolder(scanFolder(id)); }
+
+Status Store::deleteRows(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  if (auto ok = execute("BEGIN IMMEDIATE"); !ok) return ok;
+  // The token and the garments' rows go with their scan (ON DELETE CASCADE); the audit keeps
+  // that the scan was, not which.
+  Statement remove(db_, "DELETE FROM scans WHERE id = ?");
+  Status ok = remove.bind(1, id).run();
+  if (ok) {
+    Statement pseudonymise(db_, "UPDATE audit SET scan_id = ? WHERE scan_id = ?");
+    ok = pseudonymise.bind(1, deletedScanReference(id)).bind(2, id).run();
+  }
+  if (!ok) {
+    (void)execute("ROLLBACK");
+    return ok;
+  }
+  if (auto committed = execute("COMMIT"); !committed) return committed;
+  truncateWal();
   return {};
 }
 
 Status Store::deleteScan(const std::string& id) {
-  if (auto ok = removeScanFiles(id); !ok) return ok;
+  {
+    std::lock_guard lock(mutex_);
+    auto open = writable(id);
+    if (!open) return fail(open.error());
+    if (!*open) return fail(ErrorCode::NotFound, "no scan " + id);
+    deleting_.insert(id);
+  }
+  // From here nothing moves into the scan's folder: what is there now is all there will be.
+  Status removed = removeScanFiles(id);
+  if (removed) removed = deleteRows(id);
   std::lock_guard lock(mutex_);
-  // The token and the garments' rows go with their scan (ON DELETE CASCADE).
-  Statement remove(db_, "DELETE FROM scans WHERE id = ?");
-  return remove.bind(1, id).run();
+  deleting_.erase(id);
+  return removed;
 }
 
 Status Store::audit(const AuditEntry& entry) {
   std::lock_guard lock(mutex_);
+  AuditEntry kept = entry;
+  if (!kept.scanId.empty() && !kept.scanId.starts_with(kDeletedPrefix)) {
+    // An entry that comes after its scan's deletion began (the deletion's own, or a request's
+    // that raced it) never brings the id back into the file.
+    auto open = writable(kept.scanId);
+    if (!open) return fail(open.error());
+    if (!*open) kept.scanId = deletedScanReference(kept.scanId);
+  }
   Statement insert(db_, "INSERT INTO audit (at_ms, actor, action, scan_id, detail) VALUES (?, ?, ?, ?, ?)");
-  return insert.bind(1, entry.atMs).bind(2, entry.actor).bind(3, entry.action).bind(4, entry.scanId).bind(5, entry.detail).run();
+  return insert.bind(1, kept.atMs).bind(2, kept.actor).bind(3, kept.action).bind(4, kept.scanId).bind(5, kept.detail).run();
 }
 
 Result<std::vector<AuditEntry>> Store::auditLog() const {
@@ -407,6 +621,14 @@ Result<std::vector<AuditEntry>> Store::auditLog() const {
     if (!*row) return entries;
     entries.push_back({select.integer(0), select.text(1), select.text(2), select.text(3), select.text(4)});
   }
+}
+
+Result<std::size_t> Store::pruneAudit(std::chrono::seconds olderThan) {
+  std::lock_guard lock(mutex_);
+  const std::int64_t cutoff = unixMillisecondsNow() - std::chrono::duration_cast<std::chrono::milliseconds>(olderThan).count();
+  Statement remove(db_, "DELETE FROM audit WHERE at_ms < ?");
+  if (Status ok = remove.bind(1, cutoff).run(); !ok) return fail(ok.error());
+  return std::size_t(sqlite3_changes(db_));
 }
 
 }  // namespace scanstation::server

@@ -14,7 +14,8 @@ add_custom_target(daemon_test_recording DEPENDS ${DAEMON_RECORDING}/manifest.jso
 
 scanstation_test(NAME daemon_test
   SOURCES openapi_schema.cpp daemon_fixture.cpp daemon_flow_test.cpp daemon_requests_test.cpp
-    daemon_lifecycle_test.cpp daemon_systemd_test.cpp daemon_garment_test.cpp daemon_share_test.cpp openapi_test.cpp
+    daemon_lifecycle_test.cpp daemon_systemd_test.cpp daemon_garment_test.cpp daemon_share_test.cpp daemon_privacy_test.cpp
+    openapi_test.cpp
   DEPS scanstation::server scanstation_test_support scanstation_daemon_support scanstation_drawn_sketches SQLite::SQLite3
     TinyGLTF::TinyGLTF)
 target_compile_definitions(daemon_test PRIVATE SCANSTATION_DAEMON_RECORDING="${DAEMON_RECORDING}")

@@ -40,6 +40,19 @@ void writeOldDatabase(const std::filesystem::path& dataFolder, int schema) {
   sqlite3_close(db);
 }
 
+// A garment's revision committed as the garment service commits it: its folder made whole in a
+// work folder, then moved in with its row.
+Status commitGarment(Store& store, const GarmentRow& garment, const std::optional<GarmentRow>& replaced) {
+  auto work = store.workFolder();
+  if (!work) return fail(work.error());
+  const std::filesystem::path folder = work->path() / "revision";
+  auto staging = StagingDirectory::create(folder);
+  if (!staging) return fail(staging.error());
+  if (Status s = writeFileAtomically(staging->path() / "garment.json", std::string_view("{}")); !s) return s;
+  if (Status s = staging->commit(); !s) return s;
+  return store.commitGarment(garment, folder, replaced);
+}
+
 class OldStore : public testing::TestWithParam<int> {};
 
 TEST_P(OldStore, OpensAndKeepsItsGarmentsThenSketchedGarmentsOutlinesAndColours) {
@@ -61,11 +74,15 @@ TEST_P(OldStore, OpensAndKeepsItsGarmentsThenSketchedGarmentsOutlinesAndColours)
 
   GarmentRow skirt{"00000000000000bb", kScan, "sketched_skirt", R"({"density": 2, "tension": 0.8})", "", 1, 4, 4,
                    R"({"category": "skirt"})", "#aa0000"};
-  ASSERT_TRUE((*store)->insertGarment(skirt));
-  skirt.sketch = R"({"category": "skirt", "tension": 0.5})";
-  skirt.colour = "#00aa00";
-  skirt.revision = 2;
-  ASSERT_TRUE((*store)->updateGarment(skirt));
+  ASSERT_TRUE(commitGarment(**store, skirt, std::nullopt));
+  GarmentRow changed = skirt;
+  changed.sketch = R"({"category": "skirt", "tension": 0.5})";
+  changed.colour = "#00aa00";
+  changed.revision = 2;
+  ASSERT_TRUE(commitGarment(**store, changed, skirt));
+  EXPECT_FALSE(std::filesystem::exists((*store)->garmentFolder(skirt))) << "the revision before goes";
+  skirt = changed;
+  EXPECT_TRUE(std::filesystem::exists((*store)->garmentFolder(skirt) / "garment.json"));
   auto rows = (*store)->listGarments(kScan);
   ASSERT_TRUE(rows) << rows.error().message;
   ASSERT_EQ(rows->size(), hadGarments ? 2u : 1u);

@@ -2,14 +2,17 @@
 // A ready scan's garments: made from the library on the scan's body (changed by new parameters
 // or length strokes: a drag on the touch screen) or from a sketch's strokes (changed by moving the
 // control points of its outline's splines), exported with the body as a scene, removed. Each
-// garment's files are written whole (a new revision's folder, then its row, then the old folder
-// goes), and every change is published as a "garment" event.
+// garment's files are written whole (a new revision's folder in a work folder, moved into the
+// scan's folder with its row by the store, then the old folder goes), and every change is
+// published as a "garment" event. A fit that ends after its scan's deletion began stores
+// nothing: it fails with NotFound.
 //
 // The body's dress form (its surface, sections and distance field) is read once per scan and
 // kept, with the garments fitted on it, so that a change costs only the fit. A garment worn over
 // a changed one is fitted again over it, and so on up the layers.
 //
-// Threads: called from the HTTP threads; one fit at a time (the fits use every core).
+// Threads: called from the HTTP threads; one fit at a time (the fits use every core). forget
+// never waits for a fit: a fit keeps the dressing it works on, which goes when it ends.
 
 #include <array>
 #include <map>
@@ -86,16 +89,16 @@ class GarmentService {
   Result<std::string> sceneGlb(const std::string& scanId);
   Result<SceneObj> sceneObj(const std::string& scanId, const std::string& mtlFileName);
 
-  // Drops what is kept of a scan (it was deleted), or of every scan.
+  // Drops what is kept of a scan (it was deleted: ScanService calls it).
   void forget(const std::string& scanId);
-  void forgetAll();
 
   struct Dressing;
 
  private:
-  Result<Dressing*> dressing(const std::string& scanId);
-  // The body and the scan's garments; refers to the kept dressing, so the lock must stay held while it is used.
-  Result<Scene> sceneOf(const std::string& scanId);
+  // The scan's kept dressing, read and kept when there is none and the scan is still there.
+  Result<std::shared_ptr<Dressing>> dressing(const std::string& scanId);
+  // The body and the scan's garments; refers to `dressing`, which the caller keeps (and the lock held) while it is used.
+  Result<Scene> sceneOf(Dressing& dressing, const std::string& scanId);
   Result<const garment::Garment*> fitted(Dressing& dressing, const GarmentRow& row);
   // What a garment is fitted from: a library pattern's parameters, or a sketch's outline and density.
   struct Cut {
@@ -115,8 +118,9 @@ class GarmentService {
 
   Store& store_;
   EventBus& events_;
-  std::mutex mutex_;
-  std::map<std::string, std::unique_ptr<Dressing>> dressings_;
+  std::mutex mutex_;  // the work: fits, exports, a dressing's garments
+  std::mutex keptMutex_;  // dressings_ and recent_ only, never held for long
+  std::map<std::string, std::shared_ptr<Dressing>> dressings_;
   std::vector<std::string> recent_;  // the dressings' scans, least recently used first
 };
 
