@@ -14,7 +14,6 @@
 
 #include "scanstation/common/files.hpp"
 #include "scanstation/common/logging.hpp"
-#include "scanstation/drivers/recording/recording_rig.hpp"
 #include "scanstation/pipeline/rig_address.hpp"
 #include "scanstation/rig/rig_toml.hpp"
 #include "scanstation/server/config.hpp"
@@ -54,8 +53,7 @@ int waitForSignal(const sigset_t& signals, std::chrono::milliseconds timeout) {
   return signal > 0 ? signal : 0;
 }
 
-// The rig of the config, checked against the rig definition the config names, if any, and
-// teeing every scan into rig.field_recordings where that is set.
+// The rig of the config, checked against the rig definition the config names, if any.
 Result<std::unique_ptr<Rig>> openRig(const DaemonConfig& config) {
   const auto clock = std::make_shared<SteadyClock>();
   auto rig = createRig(config.rigBackend, clock);
@@ -68,7 +66,6 @@ Result<std::unique_ptr<Rig>> openRig(const DaemonConfig& config) {
                                                definition->name + "', but " + config.rigBackend + " is rig '" +
                                                (*rig)->definition().name + "'");
   }
-  if (config.fieldRecordings) return std::unique_ptr<Rig>(RecordingRig::create(std::move(*rig), *config.fieldRecordings, clock));
   return rig;
 }
 
@@ -143,10 +140,10 @@ int main(int argc, char** argv) {
   auto rig = openRig(*config);
   if (!rig) return exitWithError(rig.error().message);
   EventBus events;
-  auto scans = ScanService::create(**store, events, std::move(*rig),
-                                   {config->rigBackend, config->frameTimeout, config->retention});
-  if (!scans) return exitWithError(scans.error().message);
   GarmentService garments(**store, events);
+  auto scans = ScanService::create(**store, events, garments, std::move(*rig),
+                                   {config->rigBackend, config->frameTimeout, config->retention, config->fieldRecordings});
+  if (!scans) return exitWithError(scans.error().message);
 
   auto http = HttpApi::start({config->listen, config->maxRequestBytes, config->uiFolder, std::move(*operatorToken), config->downloads,
                               std::move(*tls)},
@@ -175,8 +172,10 @@ int main(int argc, char** argv) {
     // Only while the worker makes progress and the kiosk's listener answers: a stuck stage or a
     // stalled HTTP side lets systemd restart us.
     if (watchdog && (*scans)->healthy() && (*http)->answers(kHttpAnswerLimit)) notifyWatchdog();
-    if (sweep.due())
+    if (sweep.due()) {
       if (auto removed = (*scans)->removeExpired(); !removed) log->error("retention: {}", removed.error().message);
+      if (auto pruned = (*store)->pruneAudit(config->auditRetention); !pruned) log->error("audit retention: {}", pruned.error().message);
+    }
   }
 
   log->info("signal {}: stopping", signal);

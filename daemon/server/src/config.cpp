@@ -230,7 +230,7 @@ Result<DaemonConfig> parseConfig(std::string_view text, const fs::path& source) 
       {"rig",
        {{"backend", key(config.rigBackend, method(&SectionReader::rigBackend))},
         {"definition", key(config.rigDefinition, path)},
-        {"field_recordings", key(config.fieldRecordings, path)},
+        {"field_recordings", key(config.fieldRecordings, method(&SectionReader::boolean))},
         {"frame_timeout_ms", key(config.frameTimeout, integer(1, 60'000))}}},
       {"access", {{"operator_token_file", key(config.operatorTokenFile, path)}}},
       {"downloads",

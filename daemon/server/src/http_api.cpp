@@ -290,7 +290,8 @@ struct HttpApi::Impl {
     if (!scan) return httpError(scan.error());
     if (!*scan) {
       const bool nowLocked = wrongTokens.record();
-      if (auto ok = store.audit({unixMillisecondsNow(), "public", nowLocked ? "tokens-locked" : "token-refused", caller.scanId,
+      // No scan id: the path's is the caller's word, and a deleted scan's id must not come back.
+      if (auto ok = store.audit({unixMillisecondsNow(), "public", nowLocked ? "tokens-locked" : "token-refused", "",
                                  access == Access::Operator ? "operator endpoint" : "scan endpoint"});
           !ok)
         logger("http")->error("audit: {}", ok.error().message);
@@ -451,17 +452,23 @@ struct HttpApi::Impl {
       return errorResponse({400, "consent_required",
                             "consent: must be true: the customer agrees to be scanned and to the data being kept "
                             "until deleted or expired"});
-    return startScan(ScanKind::Customer, "customer");
+    // What the customer agreed to: the text of that version, and the retention the screen showed.
+    ScanRequest request;
+    request.consent = {body->consentVersion, scans.snapshot().retention.count(), unixMillisecondsNow(), body->fieldRecording};
+    return startScan(request, "customer");
   }
 
   HttpResponse postTestScan(const HttpRequest& req, const Caller&) {
     auto body = testScanFromJson(req.body);
     if (!body) return errorResponse(httpError(body.error()));
-    return startScan(ScanKind::Test, "operator");
+    ScanRequest request;
+    request.kind = ScanKind::Test;
+    request.keepFrames = body->keepFrames;
+    return startScan(request, "operator");
   }
 
-  HttpResponse startScan(ScanKind kind, const std::string& actor) {
-    auto started = scans.start(kind, actor);
+  HttpResponse startScan(const ScanRequest& request, const std::string& actor) {
+    auto started = scans.start(request, actor);
     if (!started) return errorResponse(httpError(started.error()));
     nlohmann::json body = {{"scan", scanToJson(started->scan)}};
     if (!started->token.empty()) body["token"] = started->token;
@@ -478,7 +485,6 @@ struct HttpApi::Impl {
 
   HttpResponse deleteScan(const HttpRequest&, const Caller& caller) {
     if (auto ok = scans.remove(caller.scanId, caller.actor); !ok) return errorResponse(httpError(ok.error()));
-    garments.forget(caller.scanId);
     shares.revoke(caller.scanId);
     return jsonResponse(200, {{"id", caller.scanId}, {"state", "deleted"}});
   }
@@ -632,8 +638,7 @@ struct HttpApi::Impl {
   HttpResponse deleteAllScans(const HttpRequest&, const Caller& caller) {
     auto removed = scans.removeAll(caller.actor);
     if (!removed) return errorResponse(httpError(removed.error()));
-    garments.forgetAll();
-    return jsonResponse(200, {{"deleted", *removed}});
+    return jsonResponse(200, {{"deleted", removed->removed}, {"failed", removed->failed}});
   }
 
   HttpResponse getAudit(const HttpRequest&, const Caller&) {

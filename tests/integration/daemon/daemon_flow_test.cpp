@@ -6,6 +6,7 @@
 #include <set>
 
 #include "daemon_fixture.hpp"
+#include "scanstation/server/store.hpp"
 
 namespace scanstation::test {
 namespace {
@@ -104,16 +105,17 @@ TEST_F(DaemonTest, ScanFromConsentToDeletion) {
   EXPECT_EQ(operatorView->status, 404);
   EXPECT_TRUE(conformsToApi("GET", "/api/v1/scans/{id}", 404, operatorView->body));
 
-  // The deletion is audited (the audit keeps the id of what was deleted, nothing of it).
+  // The deletion is audited (the audit keeps a digest of the id of what was deleted, nothing of it).
   auto audit = client.Get("/api/v1/operator/audit", authorization(kOperatorToken));
   ASSERT_TRUE(audit);
   EXPECT_TRUE(conformsToApi("GET", "/api/v1/operator/audit", audit->status, audit->body));
   std::vector<std::string> actions;
   const json log = parse(audit);
   for (const auto& entry : log["entries"])
-    if (entry["scan"] == scan.id) actions.push_back(entry["actor"].get<std::string>() + " " + entry["action"].get<std::string>());
-  // And the customer's token tried once more after it, refused: a deleted scan's token opens nothing.
-  EXPECT_EQ(actions, (std::vector<std::string>{"customer scan-created", "customer scan-deleted", "public token-refused"}));
+    if (entry["scan"] == server::deletedScanReference(scan.id))
+      actions.push_back(entry["actor"].get<std::string>() + " " + entry["action"].get<std::string>());
+  EXPECT_EQ(actions, (std::vector<std::string>{"customer scan-created", "customer scan-deleted"}));
+  EXPECT_EQ(log.dump().find(scan.id), std::string::npos) << "nothing in the audit names the deleted scan";
   EXPECT_EQ(daemon->stop(SIGTERM), 0) << daemon->log();
 }
 

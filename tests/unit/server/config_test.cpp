@@ -51,11 +51,11 @@ TEST(DaemonConfig, AnAbsoluteSimulatedRecordingStaysAsItIs) {
 TEST(DaemonConfig, TheHardwareRigsWiringAndTheFieldRecordingsAreTakenFromTheFilesFolder) {
   std::string text = kMinimal;
   text.replace(text.find("sim:../recordings/demo?pace=real&timeout=back-mid:0"), 51, "hardware:stations/booth.toml");
-  text.insert(text.find("definition ="), "field_recordings = \"../field\"\n");
+  text.insert(text.find("definition ="), "field_recordings = true\n");
   const auto config = parseConfig(text, "/etc/scanstation/scanstation.toml");
   ASSERT_TRUE(config) << config.error().message;
   EXPECT_EQ(config->rigBackend, "hardware:/etc/scanstation/stations/booth.toml");
-  EXPECT_EQ(config->fieldRecordings, std::filesystem::path("/etc/field"));
+  EXPECT_TRUE(config->fieldRecordings);
   EXPECT_FALSE(parseConfig(kMinimal, "/etc/scanstation/scanstation.toml")->fieldRecordings) << "off unless set";
   for (const char* backend : {"hardware", "hardware:", "sim:", "usb:/dev/x"}) {
     std::string bad = kMinimal;

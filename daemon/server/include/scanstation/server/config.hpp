@@ -40,7 +40,9 @@ struct DaemonConfig {
   std::chrono::seconds auditRetention{90LL * 24 * 3600};  // audit entries older than this are deleted
   std::string rigBackend;                   // sim:RECORDING[?faults], or hardware:STATION_WIRING
   std::optional<std::filesystem::path> rigDefinition;  // must agree with the rig's own, if given
-  std::optional<std::filesystem::path> fieldRecordings;  // where every scan is also kept as a recording
+  // Whether the raw frames of customers who gave the separate field-recording consent are kept, in
+  // their scan's folder (deleted with it): regression data for the simulated rig.
+  bool fieldRecordings = false;
   std::chrono::milliseconds frameTimeout{500};
   // Outside systemd, the file (mode 0600) of the operator's token (Authorization: Bearer <token> for
   // /api/v1/operator/); under systemd the credential "operator-token" instead.
