@@ -14,6 +14,7 @@
 #include "scanstation/io/recording.hpp"
 #include "scanstation/server/access.hpp"
 #include "scanstation/server/api_requests.hpp"
+#include "scanstation/server/route_path.hpp"
 #include "scanstation/server/share_links.hpp"
 #include "scanstation/server/share_page.hpp"
 #include "scanstation/server/static_files.hpp"
@@ -79,33 +80,6 @@ HttpError httpError(const Error& error) {
 HttpError garmentError(const Error& error) {
   if (error.code == ErrorCode::InvalidInput) return {422, "invalid_garment", error.message};
   return httpError(error);
-}
-
-// A path of the table ("/api/v1/scans/{id}/garments/{gid}.glb") against a request's, segment by
-// segment: a placeholder takes one segment's text between its prefix and suffix, never a '/' or a
-// '.' (ids are hex). No regular expression: a long hostile path costs a linear scan.
-bool matchPath(std::string_view pattern, std::string_view path, std::vector<std::string>& captures) {
-  captures.clear();
-  while (!pattern.empty() || !path.empty()) {
-    if (pattern.empty() || path.empty() || pattern.front() != '/' || path.front() != '/') return false;
-    pattern.remove_prefix(1);
-    path.remove_prefix(1);
-    const std::string_view want = pattern.substr(0, pattern.find('/'));
-    const std::string_view have = path.substr(0, path.find('/'));
-    pattern.remove_prefix(want.size());
-    path.remove_prefix(have.size());
-    const std::size_t open = want.find('{'), close = want.find('}');
-    if (open == std::string_view::npos) {
-      if (want != have) return false;
-      continue;
-    }
-    const std::string_view prefix = want.substr(0, open), suffix = want.substr(close + 1);
-    if (have.size() <= prefix.size() + suffix.size() || !have.starts_with(prefix) || !have.ends_with(suffix)) return false;
-    const std::string_view value = have.substr(prefix.size(), have.size() - prefix.size() - suffix.size());
-    if (value.find('.') != std::string_view::npos) return false;
-    captures.emplace_back(value);
-  }
-  return true;
 }
 
 std::string timing(std::chrono::steady_clock::time_point started) {
@@ -221,7 +195,7 @@ struct HttpApi::Impl {
     std::string allowed;
     std::vector<std::string> captures;
     for (const Route& route : routes()) {
-      if (listenerOf(route) != listener || !matchPath(route.info.path, request.path, captures)) continue;
+      if (listenerOf(route) != listener || !matchRoutePath(route.info.path, request.path, captures)) continue;
       if (route.info.method != method) {
         allowed += (allowed.empty() ? "" : ", ") + route.info.method;
         continue;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "scanstation/server/api_requests.hpp"
+#include "scanstation/server/route_path.hpp"
 #include "scanstation/server/web_security.hpp"
 
 namespace scanstation::server {
@@ -91,6 +92,21 @@ TEST(ScanStart, NeedsConsentAndTheVersionOfItsText) {
   EXPECT_FALSE(testScanFromJson(R"({"keep_frames": "yes"})"));
   EXPECT_TRUE(testScanFromJson("")->keepFrames == false);
   EXPECT_TRUE(testScanFromJson(R"({"keep_frames": true})")->keepFrames);
+}
+
+TEST(RoutePaths, MatchSegmentBySegmentAndCaptureThePlaceholders) {
+  std::vector<std::string> captures;
+  EXPECT_TRUE(matchRoutePath("/api/v1/scans/{id}/garments/{gid}.glb", "/api/v1/scans/ab12/garments/cd34.glb", captures));
+  EXPECT_EQ(captures, (std::vector<std::string>{"ab12", "cd34"}));
+  EXPECT_TRUE(matchRoutePath("/api/v1/scans/{id}/garments/{gid}", "/api/v1/scans/ab12/garments/cd34", captures));
+  EXPECT_EQ(captures, (std::vector<std::string>{"ab12", "cd34"}));
+  for (const char* path : {"/api/v1/scans/ab12/garments/cd34.glb/", "/api/v1/scans/ab12/garments/.glb", "/api/v1/scans/../garments/x.glb",
+                           "/api/v1/scans/ab12/garments/c.d.glb", "/api/v1/scans//garments/cd34.glb", "api/v1/scans/ab12/garments/cd34.glb",
+                           "/api/v1/scans/ab12/garments", "", "/"})
+    EXPECT_FALSE(matchRoutePath("/api/v1/scans/{id}/garments/{gid}.glb", path, captures)) << path;
+  EXPECT_FALSE(matchRoutePath("/share/{token}", "/share/..", captures));
+  // Linear in a hostile path, however long.
+  EXPECT_FALSE(matchRoutePath("/share/{token}/scene.glb", "/share/" + std::string(1 << 20, 'a') + "/x", captures));
 }
 
 }  // namespace
