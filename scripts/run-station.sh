@@ -21,6 +21,11 @@ secrets=build/station-secrets
 if [ ! -s "$secrets/operator-token" ]; then
   (umask 077 && mkdir -p "$secrets" && head -c 32 /dev/urandom | od -An -tx1 | tr -d ' \n' > "$secrets/operator-token")
 fi
+# The station key, made once: it wraps every scan's key (config: store.station_key_file). Lose it and
+# every scan is lost; the scans' work in plain goes to /dev/shm (RAM), never to the disk.
+if [ ! -s "$secrets/station-key" ]; then
+  (umask 077 && mkdir -p "$secrets" && head -c 32 /dev/urandom | base64 > "$secrets/station-key")
+fi
 echo "the UI: open the address below in a browser (the API is under /api/v1/, see docs/api/openapi.json)"
 echo "the staff screen: the same address + /staff, with the operator's token from $secrets/operator-token"
 exec build/bin/scanstationd --config config/scanstation.toml --rig "sim:$demo/synthesised?pace=real" "$@"

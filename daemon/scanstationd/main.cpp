@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstring>
 
 #include "scanstation/common/files.hpp"
 #include "scanstation/common/logging.hpp"
@@ -80,6 +81,25 @@ Result<std::optional<TlsIdentity>> loadTls(const DownloadsConfig& downloads) {
   return std::optional<TlsIdentity>(TlsIdentity{std::move(*certificate), std::move(*key)});
 }
 
+// The station key, decoded into locked memory: the one plain copy on the way (the parser's) is
+// wiped at once.
+Result<SecretKey> loadStationSecretKey(const std::optional<std::filesystem::path>& fallback) {
+  return SecretKey::filledBy([&](std::span<std::byte, SecretKey::kSize> out) -> Status {
+    auto key = loadStationKey(fallback);
+    if (!key) return fail(key.error());
+    std::memcpy(out.data(), key->data(), out.size());
+    ::explicit_bzero(key->data(), key->size());
+    return {};
+  });
+}
+
+// The store with the station's key, its work in RAM ([store] work, or the default).
+Result<std::unique_ptr<Store>> openStore(const DaemonConfig& config) {
+  auto stationKey = loadStationSecretKey(config.stationKeyFile);
+  if (!stationKey) return fail(stationKey.error().context("store.station_key_file"));
+  return Store::open(config.dataFolder, {std::move(*stationKey), config.workFolder.value_or(defaultWorkRoot())});
+}
+
 // Every `interval`: the moment has come (and the next is set).
 class Every {
  public:
@@ -130,12 +150,12 @@ int main(int argc, char** argv) {
   auto tls = loadTls(config->downloads);
   if (!tls) return exitWithError(tls.error().message);
 
-  auto store = Store::open(config->dataFolder);
+  auto store = openStore(*config);
   if (!store) return exitWithError(store.error().message);
   const RecoveryReport& recovery = (*store)->recovery();
-  if (recovery.interruptedScans + recovery.removedLeftovers > 0)
-    log->warn("store {}: {} interrupted scans marked failed, {} leftovers removed", config->dataFolder.string(),
-              recovery.interruptedScans, recovery.removedLeftovers);
+  if (recovery.interruptedScans + recovery.removedLeftovers + recovery.sealedPlainFiles > 0)
+    log->warn("store {}: {} interrupted scans marked failed, {} leftovers removed, {} files kept in plain sealed",
+              config->dataFolder.string(), recovery.interruptedScans, recovery.removedLeftovers, recovery.sealedPlainFiles);
 
   auto rig = openRig(*config);
   if (!rig) return exitWithError(rig.error().message);
@@ -159,7 +179,8 @@ int main(int argc, char** argv) {
     std::printf("download links at %s (listening on %s:%d)\n", config->downloads.publicUrl.c_str(),
                 config->downloads.listen->host.c_str(), *links);
   std::fflush(stdout);
-  log->info("listening on {}, rig {}, data {}", address, config->rigBackend, config->dataFolder.string());
+  log->info("listening on {}, rig {}, data {} (sealed), work {} (RAM)", address, config->rigBackend, config->dataFolder.string(),
+            (*store)->workPath().string());
   notifyReady("listening on " + address);
 
   // The loop: a signal, or every tick the watchdog and the retention sweep.

@@ -1,14 +1,21 @@
 #include "daemon_process.hpp"
 
+#include <sqlite3.h>
+
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+
+#include "scanstation/common/files.hpp"
+#include "scanstation/server/credentials.hpp"
+#include "scanstation/server/scan_vault.hpp"
 
 namespace scanstation::test {
 namespace {
@@ -60,6 +67,61 @@ std::string readAll(const fs::path& file) {
 
 }  // namespace
 
+namespace {
+
+// The station key of the test daemons (kStationKey), as a daemon loads it.
+Result<server::SecretKey> testStationKey() {
+  return server::SecretKey::filledBy([](std::span<std::byte, server::SecretKey::kSize> out) -> Status {
+    auto key = server::parseStationKey(kStationKey);
+    if (!key) return fail(key.error());
+    std::memcpy(out.data(), key->data(), out.size());
+    return {};
+  });
+}
+
+// The scan's key from its row, unwrapped with the test daemons' station key.
+Result<server::SecretKey> scanKeyOf(const fs::path& dataFolder, const std::string& scanId) {
+  auto station = testStationKey();
+  if (!station) return fail(station.error());
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2((dataFolder / "scans.db").c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(db);
+    return fail(ErrorCode::Io, (dataFolder / "scans.db").string() + ": cannot open");
+  }
+  sqlite3_stmt* select = nullptr;
+  std::vector<std::byte> wrapped;
+  if (sqlite3_prepare_v2(db, "SELECT wrapped_key FROM scans WHERE id = ?", -1, &select, nullptr) == SQLITE_OK &&
+      sqlite3_bind_text(select, 1, scanId.c_str(), -1, SQLITE_TRANSIENT) == SQLITE_OK && sqlite3_step(select) == SQLITE_ROW) {
+    const auto* p = static_cast<const std::byte*>(sqlite3_column_blob(select, 0));
+    if (p) wrapped.assign(p, p + sqlite3_column_bytes(select, 0));
+  }
+  sqlite3_finalize(select);
+  sqlite3_close(db);
+  if (wrapped.empty()) return fail(ErrorCode::NotFound, "scans.db: no key of scan " + scanId);
+  return server::unwrapScanKey(*station, wrapped, scanId);
+}
+
+}  // namespace
+
+Status openSealedFolder(const fs::path& dataFolder, const std::string& scanId, const fs::path& relative, const fs::path& into) {
+  auto key = scanKeyOf(dataFolder, scanId);
+  if (!key) return fail(key.error());
+  const fs::path root = dataFolder / "scans" / scanId / relative;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (!it->is_regular_file()) continue;
+    const fs::path inside = it->path().lexically_relative(root);
+    auto context = server::fileContext(scanId, relative / inside);
+    if (!context) return fail(context.error());
+    auto plain = server::openFile(it->path(), *key, *context);
+    if (!plain) return fail(plain.error());
+    fs::create_directories((into / inside).parent_path());
+    if (Status s = writeFile(into / inside, *plain); !s) return s;
+  }
+  if (ec) return fail(ErrorCode::Io, root.string() + ": cannot list: " + ec.message());
+  return {};
+}
+
 std::string daemonConfig(const DaemonSettings& s) {
   std::string downloads;
   if (!s.downloadsListen.empty()) {
@@ -71,7 +133,8 @@ std::string daemonConfig(const DaemonSettings& s) {
   return "[server]\nlisten = \"" + s.listenHost + ":0\"\nmax_request_bytes = " + std::to_string(s.maxRequestBytes) +
          "\nui = \"" + (s.uiFolder.empty() ? std::string(SCANSTATION_SOURCE_DIR "/ui") : s.uiFolder.string()) + "\"\n"
          "[store]\ndata = \"" + s.dataFolder.string() + "\"\nretention_seconds = " + std::to_string(s.retentionSeconds) +
-         "\n[rig]\nbackend = \"" + s.rigBackend + "\"\n[access]\noperator_token_file = \"" + s.dataFolder.string() +
+         "\nstation_key_file = \"" + s.dataFolder.string() + ".station-key\"\n" +
+         (s.workRoot.empty() ? std::string() : "work = \"" + s.workRoot.string() + "\"\n") + "[rig]\nbackend = \"" + s.rigBackend + "\"\n[access]\noperator_token_file = \"" + s.dataFolder.string() +
          ".token\"\n" + downloads + "[log]\nlevel = \"info\"\n";
 }
 
@@ -79,6 +142,11 @@ void writeOperatorToken(const DaemonSettings& settings, const std::string& token
   const fs::path file = settings.dataFolder.string() + ".token";
   std::ofstream(file) << token << "\n";
   fs::permissions(file, fs::perms::owner_read | fs::perms::owner_write);
+  // The station key, once: a data folder's scans open only with the key they were sealed with.
+  const fs::path key = settings.dataFolder.string() + ".station-key";
+  if (fs::exists(key)) return;
+  std::ofstream(key) << kStationKey << "\n";
+  fs::permissions(key, fs::perms::owner_read | fs::perms::owner_write);
 }
 
 DaemonProcess::DaemonProcess(const DaemonSettings& settings) {

@@ -18,15 +18,21 @@
 #include <utility>
 #include <vector>
 
+#include "scanstation/common/error.hpp"
+
 namespace scanstation::test {
 
 // As a station's would be: 40 random characters (the daemon refuses short or shipped tokens).
 inline constexpr const char* kOperatorToken = "Tq7vXw2LmZ9kRb4NcY8sJd5HfA3gPe6uVt1oWi0B";
 
+// The station key of test daemons (base64 of 32 bytes, as `head -c 32 /dev/urandom | base64` writes one).
+inline constexpr const char* kStationKey = "qL3V8ZtN0xkYp2Wd5HcJr7MfBs9Ga1Eo4Ui6Tn8Ry0A=";
+
 struct DaemonSettings {
   std::filesystem::path dataFolder;
   std::string rigBackend;           // sim:RECORDING[?faults]
   int retentionSeconds = 86400;
+  std::filesystem::path workRoot;  // [store] work (on tmpfs); empty: the daemon's default
   std::size_t maxRequestBytes = 4096;
   std::string listenHost = "127.0.0.1";
   std::filesystem::path uiFolder;  // empty: the repository's ui/
@@ -42,8 +48,15 @@ struct DaemonSettings {
 
 // The config file's text for these settings (listening on port 0 of listenHost).
 std::string daemonConfig(const DaemonSettings& settings);
-// The operator's token in the file the config names, as a station keeps it outside systemd: mode 0600.
+// The operator's token in the file the config names, as a station keeps it outside systemd: mode 0600;
+// and, unless there already, the station key (kStationKey) in the file the config names, mode 0600.
 void writeOperatorToken(const DaemonSettings& settings, const std::string& token = kOperatorToken);
+
+// A scan's sealed folder `relative` (e.g. "body") under a test daemon's data folder, opened into
+// `into` (which exists) as that daemon would open it with kStationKey: for tests that read what
+// it keeps.
+Status openSealedFolder(const std::filesystem::path& dataFolder, const std::string& scanId, const std::filesystem::path& relative,
+                        const std::filesystem::path& into);
 
 class DaemonProcess {
  public:

@@ -125,7 +125,10 @@ Result<std::shared_ptr<GarmentService::Dressing>> GarmentService::dressing(const
   }
 
   auto made = std::make_shared<Dressing>();
-  auto stored = body::readSemanticBody(store_.scanFolder(scanId) / "body");
+  // Opened into a work folder (RAM) for the reader, which goes once the body is read.
+  auto opened = store_.openScanFolder(scanId, "body");
+  if (!opened) return fail(opened.error());
+  auto stored = body::readSemanticBody(opened->path());
   if (!stored) return fail(stored.error());
   made->body = std::move(*stored);
   auto levels = garment::bodyLevels(made->body.levels, made->body.measurements);
@@ -151,7 +154,9 @@ Result<std::shared_ptr<GarmentService::Dressing>> GarmentService::dressing(const
 
 Result<const garment::Garment*> GarmentService::fitted(Dressing& dressing, const GarmentRow& row) {
   if (auto kept = dressing.garments.find(row.id); kept != dressing.garments.end()) return &kept->second;
-  auto read = garment::readGarment(store_.garmentFolder(row));
+  auto opened = store_.openScanFolder(row.scanId, Store::garmentPath(row));
+  if (!opened) return fail(opened.error());
+  auto read = garment::readGarment(opened->path());
   if (!read) return fail(read.error());
   return &(dressing.garments[row.id] = std::move(*read));
 }
@@ -241,8 +246,9 @@ Status GarmentService::storeRevision(Dressing& dressing, GarmentRow& row, Garmen
   if (!work) return fail(work.error());
   const fs::path staged = work->path() / store_.garmentFolder(next).filename();
   {
-    // The revision's folder is made whole outside the scan's folder; the store moves it in with
-    // its row, or refuses it once the scan's deletion has begun (its work folder removes it).
+    // The revision's folder is made whole in plain in a work folder (RAM); the store seals it into
+    // the scan's folder with its row, or refuses it once the scan's deletion has begun (its work
+    // folder removes it).
     auto staging = StagingDirectory::create(staged);
     if (!staging) return fail(staging.error());
     const garment::GarmentRecord record{"scan " + row.scanId, row.over.empty() ? std::nullopt : std::optional(row.over)};
@@ -377,7 +383,7 @@ Result<std::string> GarmentService::garmentGlb(const std::string& scanId, const 
   std::lock_guard lock(mutex_);
   auto row = find(scanId, id);
   if (!row) return fail(row.error());
-  return readFile(store_.garmentFolder(*row) / "garment.glb");
+  return store_.readScanFile(scanId, Store::garmentPath(*row) / "garment.glb");
 }
 
 Result<Scene> GarmentService::sceneOf(Dressing& dressing, const std::string& scanId) {

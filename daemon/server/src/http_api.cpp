@@ -351,7 +351,7 @@ struct HttpApi::Impl {
   HttpResponse sendScanFile(const Caller& caller, const fs::path& relative, const char* contentType) {
     auto scan = findReadyScan(caller);
     if (auto* refused = std::get_if<HttpResponse>(&scan)) return std::move(*refused);
-    auto bytes = readFile(store.scanFolder(std::get<ScanRecord>(scan).id) / relative);
+    auto bytes = store.readScanFile(std::get<ScanRecord>(scan).id, relative);
     // A ready scan's file that cannot be read is the station's fault, whatever the reason.
     if (!bytes) return errorResponse(httpError(Error{ErrorCode::Io, bytes.error().message}));
     HttpResponse response;

@@ -1,7 +1,9 @@
 #include "scanstation/server/store.hpp"
 
+#include <linux/magic.h>
 #include <sqlite3.h>
 #include <sys/stat.h>
+#include <sys/statfs.h>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -10,7 +12,10 @@
 #include <spdlog/spdlog.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <random>
 
 #include "scanstation/common/logging.hpp"
 #include "scanstation/server/access.hpp"
@@ -20,11 +25,13 @@ namespace {
 
 namespace fs = std::filesystem;
 // 2: garments; 3: sketched garments' outlines; 4: garments' colours; 5: the consent of each scan and
-// whether it keeps its frames
-constexpr int kSchemaVersion = 5;
+// whether it keeps its frames; 6: each scan's wrapped key, its files sealed
+constexpr int kSchemaVersion = 6;
 constexpr int kGarmentsSchemaVersion = 2;
 constexpr int kColoursSchemaVersion = 4;
 constexpr int kConsentSchemaVersion = 5;
+constexpr int kKeysSchemaVersion = 6;
+constexpr std::string_view kSealedMagic = "SSENC1";
 constexpr const char* kDeletedPrefix = "sha256:";
 
 constexpr const char* kSchema = R"sql(
@@ -41,7 +48,8 @@ CREATE TABLE IF NOT EXISTS scans (
   consent_retention_seconds INTEGER NOT NULL DEFAULT 0,
   consent_at_ms INTEGER NOT NULL DEFAULT 0,
   field_recording_consent INTEGER NOT NULL DEFAULT 0,
-  keep_frames INTEGER NOT NULL DEFAULT 0
+  keep_frames INTEGER NOT NULL DEFAULT 0,
+  wrapped_key BLOB
 );
 CREATE TABLE IF NOT EXISTS sessions (
   token_sha256 TEXT PRIMARY KEY,
@@ -91,6 +99,10 @@ class Statement {
     if (rc_ == SQLITE_OK) rc_ = sqlite3_bind_double(statement_, index, value);
     return *this;
   }
+  Statement& bind(int index, std::span<const std::byte> blob) {
+    if (rc_ == SQLITE_OK) rc_ = sqlite3_bind_blob(statement_, index, blob.data(), int(blob.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
   // A row is there (true), the statement is done (false), or it failed.
   Result<bool> step() {
     if (rc_ != SQLITE_OK) return fail(error());
@@ -111,6 +123,11 @@ class Statement {
   }
   std::int64_t integer(int column) const { return sqlite3_column_int64(statement_, column); }
   double real(int column) const { return sqlite3_column_double(statement_, column); }
+  bool isNull(int column) const { return sqlite3_column_type(statement_, column) == SQLITE_NULL; }
+  std::vector<std::byte> blob(int column) const {
+    const auto* p = static_cast<const std::byte*>(sqlite3_column_blob(statement_, column));
+    return p ? std::vector<std::byte>(p, p + sqlite3_column_bytes(statement_, column)) : std::vector<std::byte>();
+  }
 
  private:
   Error error() const { return Error{ErrorCode::Io, std::string("scans.db: ") + sqlite3_errmsg(db_)}; }
@@ -201,7 +218,6 @@ Result<std::optional<mode_t>> tighten(const fs::path& path, mode_t mode) {
 // SQLite opens it, which gives its -wal and -shm the database's own mode.
 Status makeDataFolderPrivate(const fs::path& dataFolder) {
   if (Status s = createPrivateDirectories(dataFolder / "scans"); !s) return s;
-  if (Status s = createPrivateDirectories(dataFolder / "work"); !s) return s;
   auto folder = tighten(dataFolder, 0700);
   if (!folder) return fail(folder.error());
   if (*folder)
@@ -233,7 +249,117 @@ Status removeFolder(const fs::path& folder) {
   return syncDirectory(folder.parent_path());
 }
 
+std::span<const std::byte> bytesOf(std::string_view text) { return std::as_bytes(std::span(text.data(), text.size())); }
+
+// Whether a file begins as a sealed file does (a file of a store from before encryption does not).
+bool isSealed(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string head(kSealedMagic.size(), '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  return in.gcount() == std::streamsize(head.size()) && head == kSealedMagic;
+}
+
+// The work folder holds scans in plain: only RAM may hold it, and only the daemon's user.
+Status checkWorkFolder(const fs::path& folder) {
+  struct statfs filesystem{};
+  struct stat info{};
+  if (::statfs(folder.c_str(), &filesystem) != 0 || ::stat(folder.c_str(), &info) != 0)
+    return fail(ErrorCode::Io, folder.string() + ": the work folder cannot be checked: " + std::strerror(errno));
+  if (filesystem.f_type != TMPFS_MAGIC && filesystem.f_type != RAMFS_MAGIC)
+    return fail(ErrorCode::InvalidInput,
+                folder.string() + ": the work folder is not on tmpfs or ramfs (file system type " +
+                    fmt::format("{:#x}", static_cast<unsigned long>(filesystem.f_type)) +
+                    "), but it holds scans in plain, which must never reach a disk: set [store] work to a folder on tmpfs "
+                    "(e.g. under /dev/shm), or run under systemd (RuntimeDirectory=)");
+  if (info.st_uid != ::geteuid())
+    return fail(ErrorCode::InvalidInput, folder.string() + ": the work folder belongs to user " + std::to_string(info.st_uid) +
+                                             ", not to the daemon's (" + std::to_string(::geteuid()) + "): remove it or choose another");
+  return {};
+}
+
+// This store's own folder below the work root (the root may be shared: /dev/shm), private and in RAM.
+Result<fs::path> prepareWorkFolder(const fs::path& root, const fs::path& dataFolder) {
+  const fs::path folder = root / ("store-" + tokenDigest(fs::absolute(dataFolder).lexically_normal().string()).substr(0, 16));
+  if (Status s = createPrivateDirectories(folder); !s) return fail(s.error().context("[store] work"));
+  if (auto tightened = tighten(folder, 0700); !tightened) return fail(tightened.error());
+  if (Status s = checkWorkFolder(folder); !s) return fail(s.error());
+  return folder;
+}
+
+// A name beside `target` that recovery takes for a leftover, never for a complete file.
+fs::path stagingNameFor(const fs::path& target) {
+  thread_local std::mt19937_64 random{std::random_device{}()};
+  return target.parent_path() / fmt::format(".{}.sealing-{:016x}", target.filename().string(), random());
+}
+
+Status sealFileTo(const SecretKey& key, const std::string& scanId, const fs::path& plain, const fs::path& sealed,
+                  const fs::path& relative, bool atomically) {
+  auto context = fileContext(scanId, relative);
+  if (!context) return fail(context.error());
+  auto bytes = readFile(plain);
+  if (!bytes) return fail(bytes.error());
+  if (atomically) return sealFileAtomically(sealed, key, *context, bytesOf(*bytes));
+  auto sealedBytes = seal(key, *context, bytesOf(*bytes));
+  if (!sealedBytes) return fail(sealedBytes.error());
+  return writeFile(sealed, *sealedBytes);
+}
+
+// Each file of the folder `plain` sealed into `sealed` (which exists) under the same names, bound
+// to its path `relative` in the scan's folder. Folders are made one at a time, never with their
+// parents, so that a scan folder a deletion removed meanwhile is never made again.
+Status sealFolderTo(const SecretKey& key, const std::string& scanId, const fs::path& plain, const fs::path& sealed,
+                    const fs::path& relative) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(plain, ec)) {
+    const fs::path name = entry.path().filename();
+    if (entry.is_directory(ec)) {
+      if (::mkdir((sealed / name).c_str(), 0700) != 0)
+        return fail(ErrorCode::Io, (sealed / name).string() + ": cannot create: " + std::strerror(errno));
+      if (Status s = sealFolderTo(key, scanId, entry.path(), sealed / name, relative / name); !s) return s;
+    } else if (entry.is_regular_file(ec)) {
+      if (Status s = sealFileTo(key, scanId, entry.path(), sealed / name, relative / name, false); !s) return s;
+    } else {
+      return fail(ErrorCode::InvalidInput, entry.path().string() + ": neither a file nor a folder; not kept");
+    }
+  }
+  if (ec) return fail(ErrorCode::Io, plain.string() + ": cannot list: " + ec.message());
+  return {};
+}
+
+// The sealed folder `sealed` opened into `plain` (which exists) under the same names.
+Status openFolderTo(const SecretKey& key, const std::string& scanId, const fs::path& sealed, const fs::path& plain,
+                    const fs::path& relative) {
+  std::error_code ec;
+  if (!fs::is_directory(sealed, ec))
+    return fail(ErrorCode::NotFound, "scan " + scanId + ": no folder " + relative.string());
+  for (const auto& entry : fs::directory_iterator(sealed, ec)) {
+    const fs::path name = entry.path().filename();
+    if (entry.is_directory(ec)) {
+      if (::mkdir((plain / name).c_str(), 0700) != 0)
+        return fail(ErrorCode::Io, (plain / name).string() + ": cannot create: " + std::strerror(errno));
+      if (Status s = openFolderTo(key, scanId, entry.path(), plain / name, relative / name); !s) return s;
+      continue;
+    }
+    auto context = fileContext(scanId, relative / name);
+    if (!context) return fail(context.error());
+    auto bytes = openFile(entry.path(), key, *context);
+    if (!bytes) return fail(bytes.error());
+    if (Status s = writeFile(plain / name, *bytes); !s) return s;
+  }
+  if (ec) return fail(ErrorCode::Io, sealed.string() + ": cannot list: " + ec.message());
+  return {};
+}
+
 }  // namespace
+
+fs::path defaultWorkRoot() {
+  if (const char* runtime = std::getenv("RUNTIME_DIRECTORY"); runtime != nullptr && *runtime != '\0') {
+    // systemd lists one folder per RuntimeDirectory= entry, separated by colons: the unit names one.
+    const std::string_view all(runtime);
+    return fs::path(std::string(all.substr(0, all.find(':'))));
+  }
+  return fs::path("/dev/shm") / ("scanstation-" + std::to_string(::geteuid()));
+}
 
 std::int64_t unixMillisecondsNow() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -242,12 +368,20 @@ std::int64_t unixMillisecondsNow() {
 
 std::string deletedScanReference(const std::string& scanId) { return kDeletedPrefix + tokenDigest(scanId); }
 
-Store::Store(fs::path dataFolder, sqlite3* db) : dataFolder_(std::move(dataFolder)), db_(db) {}
+Store::Store(fs::path dataFolder, sqlite3* db, SecretKey station, fs::path work)
+    : dataFolder_(std::move(dataFolder)), db_(db), station_(std::move(station)), work_(std::move(work)) {}
 
-Store::~Store() { sqlite3_close_v2(db_); }
+Store::~Store() {
+  sqlite3_close_v2(db_);
+  // Nothing of its work outlives the store (a crash's leftovers go at the next open).
+  std::error_code ec;
+  fs::remove_all(work_, ec);
+}
 
-Result<std::unique_ptr<Store>> Store::open(const fs::path& dataFolder) {
+Result<std::unique_ptr<Store>> Store::open(const fs::path& dataFolder, StoreOptions options) {
   if (Status s = makeDataFolderPrivate(dataFolder); !s) return fail(s.error());
+  auto work = prepareWorkFolder(options.workRoot, dataFolder);
+  if (!work) return fail(work.error());
   const fs::path file = dataFolder / "scans.db";
   sqlite3* db = nullptr;
   if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX, nullptr) !=
@@ -256,7 +390,7 @@ Result<std::unique_ptr<Store>> Store::open(const fs::path& dataFolder) {
     sqlite3_close_v2(db);
     return fail(ErrorCode::Io, file.string() + ": cannot open: " + message);
   }
-  auto store = std::unique_ptr<Store>(new Store(dataFolder, db));
+  auto store = std::unique_ptr<Store>(new Store(dataFolder, db, std::move(options.stationKey), std::move(*work)));
   sqlite3_busy_timeout(db, 5000);
   // WAL: readers never wait for the writer; synchronous=FULL: a committed change survives a
   // power cut, which a customer's deletion must.
@@ -282,7 +416,9 @@ Result<std::unique_ptr<Store>> Store::open(const fs::path& dataFolder) {
     return fail(ErrorCode::Unsupported, file.string() + ": schema version " + std::to_string(found) +
                                             " is newer than this daemon's " + std::to_string(kSchemaVersion));
   if (auto ok = store->migrate(found); !ok) return fail(ok.error().context(file.string()));
+  if (auto ok = store->checkStationKey(); !ok) return fail(ok.error());
   if (auto ok = store->recover(); !ok) return fail(ok.error());
+  if (auto ok = store->sealPlainFiles(); !ok) return fail(ok.error());
   return store;
 }
 
@@ -311,6 +447,12 @@ Status Store::migrate(std::int64_t found) {
         if (auto ok = execute(sql); !ok) return ok;
     if (found >= 1 && found < kConsentSchemaVersion)
       if (auto ok = pseudonymiseDeletedScans(); !ok) return ok;
+    // Scans from before encryption get a key each; their files are sealed once this commits
+    // (sealPlainFiles, which a crash before it finished leaves to the next start).
+    if (found >= 1 && found < kKeysSchemaVersion) {
+      if (auto ok = execute("ALTER TABLE scans ADD COLUMN wrapped_key BLOB"); !ok) return ok;
+      if (auto ok = assignScanKeys(); !ok) return ok;
+    }
     return execute("PRAGMA user_version=" + std::to_string(kSchemaVersion));
   };
   if (Status ok = steps(); !ok) {
@@ -341,6 +483,80 @@ Status Store::pseudonymiseDeletedScans() {
   return {};
 }
 
+Status Store::assignScanKeys() {
+  std::vector<std::string> ids;
+  {
+    Statement select(db_, "SELECT id FROM scans WHERE wrapped_key IS NULL");
+    for (;;) {
+      auto row = select.step();
+      if (!row) return fail(row.error());
+      if (!*row) break;
+      ids.push_back(select.text(0));
+    }
+  }
+  for (const std::string& id : ids) {
+    auto key = SecretKey::random();
+    if (!key) return fail(key.error());
+    auto wrapped = wrapScanKey(station_, *key, id);
+    if (!wrapped) return fail(wrapped.error());
+    Statement update(db_, "UPDATE scans SET wrapped_key = ? WHERE id = ?");
+    if (Status ok = update.bind(1, std::span<const std::byte>(*wrapped)).bind(2, id).run(); !ok) return ok;
+  }
+  return {};
+}
+
+Status Store::checkStationKey() const {
+  // One scan's key tells whether this is the station key the store was made with: a clear refusal
+  // at start, rather than every file failing to open later.
+  std::lock_guard lock(mutex_);
+  Statement select(db_, "SELECT id FROM scans WHERE wrapped_key IS NOT NULL LIMIT 1");
+  auto row = select.step();
+  if (!row) return fail(row.error());
+  if (!*row) return {};
+  if (auto key = scanKey(select.text(0)); !key)
+    return fail(ErrorCode::Corrupt, (dataFolder_ / "scans.db").string() +
+                                        ": the station key does not open the scans' keys; this store was made with another station "
+                                        "key (credential station-key, or [store] station_key_file): " + key.error().message);
+  return {};
+}
+
+Result<SecretKey> Store::scanKey(const std::string& id) const {
+  Statement select(db_, "SELECT wrapped_key FROM scans WHERE id = ?");
+  select.bind(1, id);
+  auto row = select.step();
+  if (!row) return fail(row.error());
+  if (!*row) return fail(ErrorCode::NotFound, "no scan " + id);
+  if (select.isNull(0))
+    return fail(ErrorCode::Corrupt, "scan " + id + ": its key was destroyed (its deletion began): its files cannot be opened");
+  return unwrapScanKey(station_, select.blob(0), id);
+}
+
+Result<SecretKey> Store::lockedScanKey(const std::string& id) const {
+  std::lock_guard lock(mutex_);
+  return scanKey(id);
+}
+
+Status Store::sealPlainFiles() {
+  auto scans = listScans();
+  if (!scans) return fail(scans.error());
+  for (const ScanRecord& scan : *scans) {
+    const fs::path folder = scanFolder(scan.id);
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec)) continue;
+    auto key = lockedScanKey(scan.id);
+    if (!key) return fail(key.error());
+    for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (!it->is_regular_file(ec) || isSealed(it->path())) continue;
+      // Sealed beside itself, synced and renamed over it: no plaintext of it is left on disk.
+      if (Status s = sealFileTo(*key, scan.id, it->path(), it->path(), it->path().lexically_relative(folder), true); !s)
+        return fail(s.error().context("sealing a file kept in plain"));
+      ++recovery_.sealedPlainFiles;
+    }
+    if (ec) return fail(ErrorCode::Io, folder.string() + ": cannot list: " + ec.message());
+  }
+  return {};
+}
+
 Status Store::execute(const std::string& sql) const {
   char* message = nullptr;
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &message) == SQLITE_OK) return {};
@@ -350,6 +566,23 @@ Status Store::execute(const std::string& sql) const {
 }
 
 Status Store::recover() {
+  // A deletion that destroyed its scan's key before a crash: its files are noise, its rows go too.
+  std::vector<std::string> shredded;
+  {
+    std::lock_guard lock(mutex_);
+    Statement select(db_, "SELECT id FROM scans WHERE wrapped_key IS NULL");
+    for (;;) {
+      auto row = select.step();
+      if (!row) return fail(row.error());
+      if (!*row) break;
+      shredded.push_back(select.text(0));
+    }
+  }
+  for (const std::string& id : shredded) {
+    if (auto ok = removeScanFiles(id); !ok) return ok;
+    if (auto ok = deleteRows(id); !ok) return ok;
+    ++recovery_.removedLeftovers;
+  }
   auto scans = listScans();
   if (!scans) return fail(scans.error());
   for (ScanRecord& scan : *scans) {
@@ -362,10 +595,12 @@ Status Store::recover() {
     ++recovery_.interruptedScans;
   }
   // Work in progress of the last run: nothing there was ever part of a scan (its raw frames too).
-  recovery_.removedLeftovers += removeEverythingIn(dataFolder_ / "work");
+  recovery_.removedLeftovers += removeEverythingIn(work_);
+  // The work folder of a daemon from before encryption, on disk: plaintext to remove.
+  std::error_code ec;
+  if (fs::remove_all(dataFolder_ / "work", ec) > 0) ++recovery_.removedLeftovers;
   const fs::path root = dataFolder_ / "scans";
   recovery_.removedLeftovers += removeLeftoversIn(root);
-  std::error_code ec;
   for (const auto& entry : fs::directory_iterator(root, ec)) {
     const std::string id = entry.path().filename().string();
     auto scan = findScan(id);
@@ -408,7 +643,7 @@ void Store::truncateWal() {
     logger("store")->warn("{}: the WAL could not be truncated now (a reader holds it); it is at the next deletion", dataFolder_.string());
 }
 
-Result<TemporaryDirectory> Store::workFolder() const { return TemporaryDirectory::create(dataFolder_ / "work"); }
+Result<TemporaryDirectory> Store::workFolder() const { return TemporaryDirectory::create(work_); }
 
 Result<bool> Store::writable(const std::string& id) const {
   if (deleting_.contains(id)) return false;
@@ -417,26 +652,99 @@ Result<bool> Store::writable(const std::string& id) const {
   return select.step();
 }
 
-Status Store::moveInto(const std::string& id, const fs::path& complete, const fs::path& target) {
+Status Store::placeable(const std::string& id, const fs::path& target) const {
   auto open = writable(id);
   if (!open) return fail(open.error());
   if (!*open) return fail(ErrorCode::NotFound, "no scan " + id + " (it was deleted): " + target.filename().string() + " not kept");
-  if (Status s = createPrivateDirectories(target.parent_path()); !s) return s;
   std::error_code ec;
   if (fs::exists(target, ec)) return fail(ErrorCode::InvalidState, target.string() + ": already there; not replaced");
-  fs::rename(complete, target, ec);
-  if (ec) return fail(ErrorCode::Io, target.string() + ": cannot move in from " + complete.string() + ": " + ec.message());
-  return syncDirectory(target.parent_path());
+  return {};
+}
+
+Status Store::refusedIfGone(const std::string& id, const Status& failed) const {
+  std::lock_guard lock(mutex_);
+  auto open = writable(id);
+  if (open && !*open) return fail(ErrorCode::NotFound, "no scan " + id + " (it was deleted while its files were sealed)");
+  return failed;
+}
+
+Status Store::sealInto(const std::string& id, const fs::path& complete, const fs::path& relative, const std::function<Status()>& record) {
+  const fs::path target = scanFolder(id) / relative;
+  // The key is unwrapped, and the folder to stage in made, only while the scan may be written.
+  auto key = [&]() -> Result<SecretKey> {
+    std::lock_guard lock(mutex_);
+    if (Status s = placeable(id, target); !s) return fail(s.error());
+    if (Status s = createPrivateDirectories(target.parent_path()); !s) return fail(s.error());
+    return scanKey(id);
+  }();
+  if (!key) return fail(key.error());
+  // Sealed outside the lock (the CPU's work), placed under it.
+  auto place = [&](const std::function<Status()>& move) -> Status {
+    std::lock_guard lock(mutex_);
+    if (Status s = placeable(id, target); !s) return s;
+    if (Status s = move(); !s) return s;
+    if (Status s = record(); !s) {
+      std::error_code ec;
+      fs::remove_all(target, ec);  // no row names it
+      return s;
+    }
+    return {};
+  };
+  std::error_code ec;
+  Status placed;
+  if (fs::is_directory(complete, ec)) {
+    auto staging = StagingDirectory::create(target);
+    if (!staging) return refusedIfGone(id, fail(staging.error()));
+    if (Status s = sealFolderTo(*key, id, complete, staging->path(), relative); !s) return refusedIfGone(id, s);
+    placed = place([&] { return staging->commit(); });
+  } else {
+    const fs::path staged = stagingNameFor(target);
+    if (Status s = sealFileTo(*key, id, complete, staged, relative, true); !s) {
+      fs::remove(staged, ec);
+      return refusedIfGone(id, s);
+    }
+    placed = place([&]() -> Status {
+      fs::rename(staged, target, ec);
+      if (ec) return fail(ErrorCode::Io, target.string() + ": cannot move in from " + staged.string() + ": " + ec.message());
+      return syncDirectory(target.parent_path());
+    });
+    fs::remove(staged, ec);  // there only when it was not placed
+  }
+  if (!placed) return placed;
+  // Kept sealed: the plain copy goes now, not when its work folder does.
+  fs::remove_all(complete, ec);
+  return {};
 }
 
 Status Store::moveIntoScan(const std::string& id, const fs::path& complete, const fs::path& relative) {
-  std::lock_guard lock(mutex_);
-  return moveInto(id, complete, scanFolder(id) / relative);
+  return sealInto(id, complete, relative, [] { return Status{}; });
 }
 
-fs::path Store::garmentFolder(const GarmentRow& garment) const {
-  return scanFolder(garment.scanId) / "garments" / (garment.id + "." + std::to_string(garment.revision));
+Result<std::string> Store::readScanFile(const std::string& id, const fs::path& relative) const {
+  auto context = fileContext(id, relative);
+  if (!context) return fail(context.error());
+  auto key = lockedScanKey(id);
+  if (!key) return fail(key.error());
+  auto plain = openFile(scanFolder(id) / relative, *key, *context);
+  if (!plain) return fail(plain.error());
+  return std::string(reinterpret_cast<const char*>(plain->data()), plain->size());
 }
+
+Result<TemporaryDirectory> Store::openScanFolder(const std::string& id, const fs::path& relative) const {
+  if (auto context = fileContext(id, relative); !context) return fail(context.error());
+  auto key = lockedScanKey(id);
+  if (!key) return fail(key.error());
+  auto work = workFolder();
+  if (!work) return fail(work.error());
+  if (Status s = openFolderTo(*key, id, scanFolder(id) / relative, work->path(), relative); !s) return fail(s.error());
+  return work;
+}
+
+fs::path Store::garmentPath(const GarmentRow& garment) {
+  return fs::path("garments") / (garment.id + "." + std::to_string(garment.revision));
+}
+
+fs::path Store::garmentFolder(const GarmentRow& garment) const { return scanFolder(garment.scanId) / garmentPath(garment); }
 
 Status Store::writeGarmentRow(const GarmentRow& g, bool isNew) {
   if (isNew) {
@@ -451,17 +759,9 @@ Status Store::writeGarmentRow(const GarmentRow& g, bool isNew) {
 }
 
 Status Store::commitGarment(const GarmentRow& garment, const fs::path& complete, const std::optional<GarmentRow>& replaced) {
-  const fs::path folder = garmentFolder(garment);
-  {
-    std::lock_guard lock(mutex_);
-    if (Status s = moveInto(garment.scanId, complete, folder); !s) return s;
-    if (Status s = writeGarmentRow(garment, !replaced); !s) {
-      // No row names it: it goes (or the next start removes it).
-      std::error_code ec;
-      fs::remove_all(folder, ec);
-      return s;
-    }
-  }
+  // The row with the folder, under the lock; without its row the folder goes (or the next start removes it).
+  if (Status s = sealInto(garment.scanId, complete, garmentPath(garment), [&] { return writeGarmentRow(garment, !replaced); }); !s)
+    return s;
   // The revision before is named by no row any more; a crash before this leaves it to the next start.
   if (replaced) (void)removeFolder(garmentFolder(*replaced));
   return {};
@@ -497,15 +797,20 @@ Result<std::vector<GarmentRow>> Store::listGarments(const std::string& scanId) c
 }
 
 Status Store::insertScan(const ScanRecord& scan, const std::optional<std::string>& tokenHash) {
+  // The scan's own key, kept only wrapped; the unwrapped one is wiped when this returns.
+  auto key = SecretKey::random();
+  if (!key) return fail(key.error());
+  auto wrapped = wrapScanKey(station_, *key, scan.id);
+  if (!wrapped) return fail(wrapped.error());
   std::lock_guard lock(mutex_);
   if (auto ok = execute("BEGIN IMMEDIATE"); !ok) return ok;
   Statement insert(db_, "INSERT INTO scans (id, kind, created_at_ms, consent_version, consent_retention_seconds, consent_at_ms, "
-                        "field_recording_consent, keep_frames, state, stage, progress, failure, updated_at_ms) "
-                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                        "field_recording_consent, keep_frames, state, stage, progress, failure, updated_at_ms, wrapped_key) "
+                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   insert.bind(1, scan.id).bind(2, std::string(toString(scan.kind))).bind(3, scan.createdAtMs).bind(4, scan.consent.version)
       .bind(5, scan.consent.retentionSeconds).bind(6, scan.consent.atMs).bind(7, std::int64_t(scan.consent.fieldRecording))
       .bind(8, std::int64_t(scan.keepFrames));
-  Status ok = bindProgress(insert, 9, scan).run();
+  Status ok = bindProgress(insert, 9, scan).bind(14, std::span<const std::byte>(*wrapped)).run();
   if (ok && tokenHash) {
     Statement session(db_, "INSERT INTO sessions (token_sha256, scan_id, created_at_ms) VALUES (?, ?, ?)");
     ok = session.bind(1, *tokenHash).bind(2, scan.id).bind(3, scan.createdAtMs).run();
@@ -581,6 +886,14 @@ Status Store::deleteRows(const std::string& id) {
   return {};
 }
 
+Status Store::destroyScanKey(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  Statement destroy(db_, "UPDATE scans SET wrapped_key = NULL WHERE id = ?");
+  if (Status ok = destroy.bind(1, id).run(); !ok) return ok;
+  truncateWal();  // secure_delete overwrote the page; the WAL's older copy of it goes too
+  return {};
+}
+
 Status Store::deleteScan(const std::string& id) {
   {
     std::lock_guard lock(mutex_);
@@ -589,8 +902,10 @@ Status Store::deleteScan(const std::string& id) {
     if (!*open) return fail(ErrorCode::NotFound, "no scan " + id);
     deleting_.insert(id);
   }
-  // From here nothing moves into the scan's folder: what is there now is all there will be.
-  Status removed = removeScanFiles(id);
+  // From here nothing moves into the scan's folder: what is there now is all there will be. The
+  // key goes first: from then on its files are noise, wherever a copy of them lies.
+  Status removed = destroyScanKey(id);
+  if (removed) removed = removeScanFiles(id);
   if (removed) removed = deleteRows(id);
   std::lock_guard lock(mutex_);
   deleting_.erase(id);

@@ -3,7 +3,10 @@
 // folder, until it is deleted); and "delete my data" while garments are being fitted on several
 // HTTP threads leaves nothing of the scan -- no file under its folder, no row, and no byte of its
 // id or of its measurements in any file of the data folder (scans.db, its WAL and shared memory,
-// anything else).
+// anything else). And every file of a scan is sealed: no plain marker of it (its stature's text, a
+// glb's magic, a PLY header, a PNG signature) in any file under its folder, each beginning with
+// SSENC1, while the API serves the same measurements and glb; its plaintext is only ever in the
+// work folder in RAM, empty once the scan is ready.
 
 #include <fstream>
 #include <set>
@@ -50,8 +53,47 @@ std::string statureText(const std::string& measurements) {
   return measurements.substr(begin, end - begin);
 }
 
+// Every file under `folder` that does not begin as a sealed file does.
+std::vector<fs::path> filesNotSealed(const fs::path& folder) {
+  std::vector<fs::path> found;
+  for (const auto& entry : fs::recursive_directory_iterator(folder))
+    if (entry.is_regular_file()) {
+      std::ifstream in(entry.path(), std::ios::binary);
+      std::string head(6, '\0');
+      in.read(head.data(), 6);
+      if (head != "SSENC1") found.push_back(entry.path());
+    }
+  return found;
+}
+
+std::vector<fs::path> filesUnder(const fs::path& folder) {
+  std::vector<fs::path> found;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+    if (it->is_regular_file()) found.push_back(it->path());
+  return found;
+}
+
 class DaemonPrivacy : public DaemonWithAScan {
  protected:
+  // The work folder on tmpfs, of this test alone, so that what it holds can be seen.
+  DaemonSettings daemonSettings() const override {
+    DaemonSettings s = settings();
+    s.workRoot = workRoot();
+    return s;
+  }
+  fs::path workRoot() const { return fs::path("/dev/shm") / (temp_.path().filename().string() + "-work"); }
+  void TearDown() override {
+    daemon_.reset();  // stopped first: its store removes its own work folder
+    std::error_code ec;
+    fs::remove_all(workRoot(), ec);
+  }
+  // The scan's measurements as the API serves them, and its stature's text there.
+  std::string statureOf(const StartedScanResponse& scan) {
+    auto response = daemon_->client().Get("/api/v1/scans/" + scan.id + "/measurements", authorization(scan.token));
+    EXPECT_TRUE(response && response->status == 200) << (response ? response->body : "no response");
+    return response ? statureText(response->body) : "";
+  }
   // A new ready customer scan (the fixture's is the first).
   StartedScanResponse readyScan() {
     auto response = daemon_->client().Post("/api/v1/scans", kCustomerScan, "application/json");
@@ -69,13 +111,34 @@ TEST_F(DaemonPrivacy, TheRawFramesAreGoneOnceTheScanIsReady) {
   EXPECT_FALSE(fs::exists(folder / "recording"));
   EXPECT_EQ(filesNamed(dataFolder(), ".png"), std::vector<fs::path>{}) << "no frame anywhere in the data folder";
   EXPECT_EQ(filesNamed(dataFolder(), ".ply").size(), 1u) << "the body's mesh, not the capture's cloud";
-  EXPECT_TRUE(fs::is_empty(dataFolder() / "work"));
+  EXPECT_EQ(filesUnder(workRoot()), std::vector<fs::path>{}) << "the work folder, in RAM, is empty once the scan is ready";
+  EXPECT_FALSE(fs::exists(dataFolder() / "work")) << "no work on the data folder's disk";
   auto scan = daemon_->client().Get("/api/v1/scans/" + scan_.id, customer());
   ASSERT_TRUE(scan);
   EXPECT_EQ(parse(scan)["keep_frames"], false);
   EXPECT_EQ(parse(scan)["consent"]["version"], "2026-12");
   EXPECT_EQ(parse(scan)["consent"]["retention_seconds"], 86400) << "the station's retention, which the customer was shown";
   EXPECT_TRUE(conformsToApi("GET", "/api/v1/scans/{id}", scan->status, scan->body));
+}
+
+TEST_F(DaemonPrivacy, EveryFileOfAReadyScanIsSealedAndTheApiServesItInPlain) {
+  const fs::path folder = dataFolder() / "scans" / scan_.id;
+  const std::string stature = statureOf(scan_);
+  ASSERT_GT(stature.size(), 4u) << "the test needs the stature's text";
+  EXPECT_EQ(filesNotSealed(folder), std::vector<fs::path>{});
+  for (const std::string& marker : {stature, std::string("glTF"), std::string("ply\nformat"), std::string("\x89PNG")})
+    EXPECT_EQ(filesHolding(folder, marker), std::vector<fs::path>{}) << "in plain: " << marker;
+  auto glb = daemon_->client().Get("/api/v1/scans/" + scan_.id + "/body.glb", customer());
+  ASSERT_TRUE(glb);
+  EXPECT_EQ(glb->status, 200);
+  EXPECT_TRUE(glb->body.starts_with("glTF")) << "served opened";
+  // A sealed file moved to another name does not open: the API answers 500, naming no path.
+  fs::rename(folder / "body.glb", folder / "body.keep");
+  fs::copy_file(folder / "body" / "measurements.json", folder / "body.glb");
+  auto moved = daemon_->client().Get("/api/v1/scans/" + scan_.id + "/body.glb", customer());
+  ASSERT_TRUE(moved);
+  EXPECT_EQ(moved->status, 500);
+  EXPECT_EQ(moved->body.find(dataFolder().string()), std::string::npos) << moved->body;
 }
 
 TEST_F(DaemonPrivacy, ATestScanThatAskedKeepsItsFramesUntilItIsDeleted) {
@@ -88,6 +151,8 @@ TEST_F(DaemonPrivacy, ATestScanThatAskedKeepsItsFramesUntilItIsDeleted) {
   const fs::path recording = dataFolder() / "scans" / id / "recording";
   EXPECT_TRUE(fs::exists(recording / "manifest.json")) << "kept in the scan's own folder";
   EXPECT_FALSE(filesNamed(recording, ".png").empty());
+  EXPECT_EQ(filesNotSealed(recording), std::vector<fs::path>{}) << "the kept frames are sealed too";
+  EXPECT_EQ(filesHolding(recording, "\x89PNG"), std::vector<fs::path>{});
   const json audit = parse(daemon_->client().Get("/api/v1/operator/audit", authorization(kOperatorToken)));
   bool kept = false;
   for (const json& entry : audit["entries"]) kept |= entry["action"] == "frames-kept" && entry["scan"] == id && entry["actor"] == "operator";
@@ -105,10 +170,9 @@ TEST_F(DaemonPrivacy, ADeleteDuringFiftyGarmentFitsLeavesNoByteOfTheScan) {
     const StartedScanResponse scan = round == 0 ? scan_ : readyScan();
     ASSERT_FALSE(scan.id.empty());
     const fs::path folder = dataFolder() / "scans" / scan.id;
-    std::ifstream in(folder / "body" / "measurements.json");
-    const std::string stature = statureText(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()));
+    const std::string stature = statureOf(scan);
     ASSERT_GT(stature.size(), 4u) << "the test needs the stature's text";
-    ASSERT_FALSE(filesHolding(dataFolder(), stature).empty()) << "the test must see the stature where it is";
+    ASSERT_EQ(filesHolding(dataFolder(), stature), std::vector<fs::path>{}) << "sealed: no file holds it even before the deletion";
     const std::string garments = "/api/v1/scans/" + scan.id + "/garments";
 
     // 50 fits asked for at once, each on a connection of its own; the DELETE once a few are made.
@@ -143,7 +207,7 @@ TEST_F(DaemonPrivacy, ADeleteDuringFiftyGarmentFitsLeavesNoByteOfTheScan) {
     EXPECT_FALSE(fs::exists(folder)) << "round " << round;
     EXPECT_EQ(rowsOfScan(scan.id), 0u) << "round " << round;
     EXPECT_TRUE(halfWritten().empty()) << "round " << round;
-    EXPECT_TRUE(fs::is_empty(dataFolder() / "work")) << "round " << round;
+    EXPECT_EQ(filesUnder(workRoot()), std::vector<fs::path>{}) << "round " << round;
     EXPECT_EQ(filesHolding(dataFolder(), scan.id), std::vector<fs::path>{}) << "round " << round << ": the scan's id";
     EXPECT_EQ(filesHolding(dataFolder(), stature), std::vector<fs::path>{}) << "round " << round << ": its stature, " << stature;
   }

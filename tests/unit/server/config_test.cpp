@@ -68,6 +68,17 @@ TEST(DaemonConfig, TheHardwareRigsWiringAndTheFieldRecordingsAreTakenFromTheFile
   }
 }
 
+TEST(DaemonConfig, TheStationKeyFileAndTheWorkFolderAreOptionalPathsOfTheStore) {
+  const auto plain = parseConfig(kMinimal, "/etc/scanstation/scanstation.toml").value();
+  EXPECT_FALSE(plain.stationKeyFile) << "under systemd the credential station-key instead";
+  EXPECT_FALSE(plain.workFolder) << "$RUNTIME_DIRECTORY or /dev/shm by default";
+  std::string named = kMinimal;
+  named.replace(named.find("data = \"data\""), 13, "data = \"data\"\nstation_key_file = \"station-key\"\nwork = \"/run/scan\"");
+  const auto config = parseConfig(named, "/etc/scanstation/scanstation.toml").value();
+  EXPECT_EQ(config.stationKeyFile, std::filesystem::path("/etc/scanstation/station-key"));
+  EXPECT_EQ(config.workFolder, std::filesystem::path("/run/scan"));
+}
+
 TEST(DaemonConfig, DownloadLinksAreOffUnlessConfiguredAndThenOverHttps) {
   const auto plain = parseConfig(kMinimal, "/etc/scanstation/scanstation.toml").value();
   EXPECT_FALSE(plain.downloads.enabled());

@@ -7,6 +7,7 @@ import {createServer} from 'node:net';
 import {tmpdir} from 'node:os';
 import {join, resolve} from 'node:path';
 import {once} from 'node:events';
+import {randomBytes} from 'node:crypto';
 
 // As a station's would be: 40 random characters (the daemon refuses short or shipped tokens).
 export const kOperatorToken = 'Ub7Kq2XvLm9ZrT4NcW8sJd5HfA3gPe6yVt1oQi0B';
@@ -49,6 +50,7 @@ export class Daemon {
                   `tls_certificate = "${join(this.folder, 'links.crt')}"\ntls_key = "${join(this.folder, 'links.key')}"\n`;
     return `[server]\nlisten = "127.0.0.1:${this.port}"\nui = "${kUi}"\n` +
            `[store]\ndata = "${join(this.folder, 'data')}"\nretention_seconds = ${this.retentionSeconds}\n` +
+           `station_key_file = "${join(this.folder, 'station-key')}"\n` +
            `[rig]\nbackend = "${rig}"\n[access]\noperator_token_file = "${join(this.folder, 'operator-token')}"\n` +
            (this.shareLinks ? links : '') + '[log]\nlevel = "warn"\n';
   }
@@ -69,6 +71,9 @@ export class Daemon {
     await this.prepareLinks();
     writeFileSync(config, this.config());
     writeFileSync(join(this.folder, 'operator-token'), `${kOperatorToken}\n`, {mode: 0o600});
+    // The station key, once: a restart must open the scans sealed before it.
+    if (!existsSync(join(this.folder, 'station-key')))
+      writeFileSync(join(this.folder, 'station-key'), `${randomBytes(32).toString('base64')}\n`, {mode: 0o600});
     this.process = spawn(this.binary, ['--config', config], {stdio: ['ignore', 'pipe', 'pipe']});
     this.process.stderr.on('data', (chunk) => { this.log += chunk; });
     const exited = once(this.process, 'exit').then(([code]) => { throw new Error(`scanstationd exited (${code}) before it listened:\n${this.log}`); });

@@ -35,7 +35,13 @@ struct DaemonConfig {
   ListenAddress listen;  // the kiosk's: a loopback address
   std::size_t maxRequestBytes = 4 << 20;  // a sketch of 100,000 points with times and pressures
   std::filesystem::path uiFolder;           // served at /
-  std::filesystem::path dataFolder;         // the store: scans.db and scans/<id>/
+  std::filesystem::path dataFolder;         // the store: scans.db and scans/<id>/ (sealed)
+  // Outside systemd, the file (mode 0600) of the station key that wraps every scan's key; under
+  // systemd the credential "station-key" instead.
+  std::optional<std::filesystem::path> stationKeyFile;
+  // Where plaintext work in progress lives: a tmpfs or ramfs folder; none: $RUNTIME_DIRECTORY, else
+  // /dev/shm/scanstation-<uid>.
+  std::optional<std::filesystem::path> workFolder;
   std::chrono::seconds retention{24 * 3600};  // customer scans older than this are deleted
   std::chrono::seconds auditRetention{90LL * 24 * 3600};  // audit entries older than this are deleted
   std::string rigBackend;                   // sim:RECORDING[?faults], or hardware:STATION_WIRING
