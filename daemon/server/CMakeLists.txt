@@ -20,7 +20,7 @@ scanstation_module(NAME server
   SOURCES src/config.cpp src/scan_record.cpp src/store.cpp src/event_bus.cpp src/access.cpp
     src/scan_service.cpp src/garment_service.cpp src/api_requests.cpp src/route_path.cpp src/web_security.cpp src/static_files.cpp
     src/http_server.cpp src/http_api.cpp src/share_links.cpp src/share_page.cpp src/systemd.cpp src/credentials.cpp
-  PUBLIC_DEPS scanstation::pipeline scanstation::body scanstation::dressing
+  PUBLIC_DEPS scanstation::pipeline scanstation::body scanstation::dressing scanstation::vault
   PRIVATE_DEPS scanstation::common scanstation::garment tomlplusplus::tomlplusplus SQLite::SQLite3 PkgConfig::MICROHTTPD PkgConfig::SYSTEMD PkgConfig::SODIUM
     spdlog::spdlog)
 target_compile_definitions(scanstation_server PRIVATE SCANSTATION_VERSION="${PROJECT_VERSION}")

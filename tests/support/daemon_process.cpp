@@ -138,7 +138,7 @@ std::string daemonConfig(const DaemonSettings& s) {
          ".token\"\n" + downloads + "[log]\nlevel = \"info\"\n";
 }
 
-void writeOperatorToken(const DaemonSettings& settings, const std::string& token) {
+void writeDaemonSecrets(const DaemonSettings& settings, const std::string& token) {
   const fs::path file = settings.dataFolder.string() + ".token";
   std::ofstream(file) << token << "\n";
   fs::permissions(file, fs::perms::owner_read | fs::perms::owner_write);
@@ -153,7 +153,7 @@ DaemonProcess::DaemonProcess(const DaemonSettings& settings) {
   const fs::path config = settings.dataFolder.string() + ".toml";
   logFile_ = settings.dataFolder.string() + ".log";
   std::ofstream(config) << daemonConfig(settings);
-  writeOperatorToken(settings);
+  writeDaemonSecrets(settings);
   std::vector<std::string> arguments = {"--config", config.string()};
   arguments.insert(arguments.end(), settings.extraArguments.begin(), settings.extraArguments.end());
   int pipeFds[2];

@@ -48,9 +48,9 @@ struct DaemonSettings {
 
 // The config file's text for these settings (listening on port 0 of listenHost).
 std::string daemonConfig(const DaemonSettings& settings);
-// The operator's token in the file the config names, as a station keeps it outside systemd: mode 0600;
-// and, unless there already, the station key (kStationKey) in the file the config names, mode 0600.
-void writeOperatorToken(const DaemonSettings& settings, const std::string& token = kOperatorToken);
+// The daemon's secrets as a station keeps them outside systemd, each in the file the config names,
+// mode 0600: the operator's token, and (unless there already) the station key, kStationKey.
+void writeDaemonSecrets(const DaemonSettings& settings, const std::string& token = kOperatorToken);
 
 // A scan's sealed folder `relative` (e.g. "body") under a test daemon's data folder, opened into
 // `into` (which exists) as that daemon would open it with kStationKey: for tests that read what

@@ -288,7 +288,10 @@ class DaemonSketches : public DaemonGarments {
   void SetUp() override {
     DaemonGarments::SetUp();
     if (HasFatalFailure()) return;
-    auto body = body::readSemanticBody(dataFolder() / "scans" / scan_.id / "body");
+    // Sealed in the data folder: opened as the daemon opens it.
+    const TempFolder opened;
+    ASSERT_TRUE(openSealedFolder(dataFolder(), scan_.id, "body", opened.path()));
+    auto body = body::readSemanticBody(opened.path());
     ASSERT_TRUE(body) << body.error().message;
     auto levels = garment::bodyLevels(body->levels, body->measurements);
     ASSERT_TRUE(levels) << levels.error().message;

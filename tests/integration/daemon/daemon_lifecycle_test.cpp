@@ -118,7 +118,7 @@ TEST_P(DaemonConfig, IsRefusedAtStartNamingTheKey) {
   }
   const fs::path config = temp_.path() / "config.toml";
   std::ofstream(config) << text;
-  writeOperatorToken(settings(), c.token);
+  writeDaemonSecrets(settings(), c.token);
   std::vector<std::string> arguments = {"--config", config.string()};
   arguments.insert(arguments.end(), c.arguments.begin(), c.arguments.end());
   const ExitResult result = runDaemonToExit(arguments);

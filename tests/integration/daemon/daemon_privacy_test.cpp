@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "daemon_fixture.hpp"
+#include "files_holding.hpp"
 
 namespace scanstation::test {
 namespace {
@@ -23,18 +24,6 @@ using nlohmann::json;
 constexpr int kGarmentPosts = 50;
 constexpr int kRounds = 3;
 constexpr const char* kCustomerScan = R"({"consent": true, "consent_version": "2026-12", "field_recording": false})";
-
-// Every file under `folder` whose bytes hold `needle`.
-std::vector<fs::path> filesHolding(const fs::path& folder, const std::string& needle) {
-  std::vector<fs::path> found;
-  for (const auto& entry : fs::recursive_directory_iterator(folder))
-    if (entry.is_regular_file()) {
-      std::ifstream in(entry.path(), std::ios::binary);
-      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      if (bytes.find(needle) != std::string::npos) found.push_back(entry.path());
-    }
-  return found;
-}
 
 std::vector<fs::path> filesNamed(const fs::path& folder, const std::string& extension) {
   std::vector<fs::path> found;

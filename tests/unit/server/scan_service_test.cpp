@@ -11,6 +11,7 @@
 #include "scanstation/server/garment_service.hpp"
 #include "scanstation/server/scan_service.hpp"
 #include "test_recording.hpp"
+#include "test_store.hpp"
 
 namespace scanstation::server {
 namespace {
@@ -65,7 +66,7 @@ class ScanServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(test::writeTestRecording(temp_.path() / "recording", test::testRig()));
-    auto store = Store::open(temp_.path() / "data");
+    auto store = Store::open(temp_.path() / "data", test::storeOptions());
     ASSERT_TRUE(store) << store.error().message;
     store_ = std::move(*store);
     garments_ = std::make_unique<GarmentService>(*store_, events_);

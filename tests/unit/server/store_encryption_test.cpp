@@ -20,6 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::TempFolder;
+using test::readyScan;
 
 constexpr const char* kScan = "5ca77e5ca77e5ca77e5ca77e5ca77e01";
 constexpr const char* kOther = "5ca77e5ca77e5ca77e5ca77e5ca77e02";
@@ -39,25 +40,8 @@ std::vector<fs::path> filesUnder(const fs::path& folder) {
   return files;
 }
 
-ScanRecord readyScan(const std::string& id) {
-  ScanRecord scan;
-  scan.id = id;
-  scan.state = ScanState::Ready;
-  scan.createdAtMs = scan.updatedAtMs = unixMillisecondsNow();
-  scan.consent = {"2026-12", 86400, scan.createdAtMs, false};
-  return scan;
-}
-
-class StoreEncryption : public ::testing::Test {
+class StoreEncryption : public test::StoreTest {
  protected:
-  void SetUp() override { open(); }
-  void open() {
-    store_.reset();
-    auto opened = Store::open(data(), test::storeOptions());
-    ASSERT_TRUE(opened) << opened.error().message;
-    store_ = std::move(*opened);
-  }
-  fs::path data() const { return temp_.path() / "data"; }
   fs::path folderOf(const std::string& id) const { return data() / "scans" / id; }
 
   // A ready scan with body/measurements.json and body.glb, kept the way the scan service keeps them.
@@ -81,9 +65,6 @@ class StoreEncryption : public ::testing::Test {
     sqlite3_free(message);
     sqlite3_close(db);
   }
-
-  TempFolder temp_;
-  std::unique_ptr<Store> store_;
 };
 
 TEST_F(StoreEncryption, EveryFileOfAScanIsSealedAndReadsBackWhole) {

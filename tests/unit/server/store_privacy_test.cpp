@@ -15,12 +15,16 @@
 
 #include "scanstation/server/store.hpp"
 #include "test_recording.hpp"
+#include "files_holding.hpp"
+#include "test_store.hpp"
 
 namespace scanstation::server {
 namespace {
 
 namespace fs = std::filesystem;
 using test::TempFolder;
+using test::readyScan;
+using test::filesHolding;
 
 constexpr const char* kScan = "5ca77e5ca77e5ca77e5ca77e5ca77e01";
 // A measurement as a body's files hold it: its exact text must be nowhere once the scan is gone.
@@ -32,18 +36,6 @@ mode_t modeOf(const fs::path& path) {
   return info.st_mode & 07777;
 }
 
-// Every file under `folder` whose bytes hold `needle`.
-std::vector<fs::path> filesHolding(const fs::path& folder, const std::string& needle) {
-  std::vector<fs::path> found;
-  for (const auto& entry : fs::recursive_directory_iterator(folder))
-    if (entry.is_regular_file()) {
-      std::ifstream in(entry.path(), std::ios::binary);
-      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      if (bytes.find(needle) != std::string::npos) found.push_back(entry.path());
-    }
-  return found;
-}
-
 void runSql(const fs::path& database, const std::string& sql) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(database.c_str(), &db), SQLITE_OK);
@@ -53,25 +45,8 @@ void runSql(const fs::path& database, const std::string& sql) {
   sqlite3_close(db);
 }
 
-ScanRecord readyScan(const std::string& id) {
-  ScanRecord scan;
-  scan.id = id;
-  scan.state = ScanState::Ready;
-  scan.createdAtMs = scan.updatedAtMs = unixMillisecondsNow();
-  scan.consent = {"2026-12", 86400, scan.createdAtMs, false};
-  return scan;
-}
-
-class StorePrivacy : public ::testing::Test {
+class StorePrivacy : public test::StoreTest {
  protected:
-  void SetUp() override { open(); }
-  void open() {
-    store_.reset();
-    auto opened = Store::open(data());
-    ASSERT_TRUE(opened) << opened.error().message;
-    store_ = std::move(*opened);
-  }
-  fs::path data() const { return temp_.path() / "data"; }
 
   // A complete folder in a work folder, holding `text` in body/measurements.json.
   fs::path completeFolder(const TemporaryDirectory& work, const std::string& name, const std::string& text) const {
@@ -89,9 +64,6 @@ class StorePrivacy : public ::testing::Test {
     const GarmentRow row{garmentId, scanId, "t_shirt", R"({"chest": )" + text + "}", "", 1, 1, 1, "", ""};
     return store_->commitGarment(row, completeFolder(*work, garmentId + ".1", text), std::nullopt);
   }
-
-  TempFolder temp_;
-  std::unique_ptr<Store> store_;
 };
 
 TEST_F(StorePrivacy, ItsDataFolderAndDatabaseAreOnlyTheDaemonsToRead) {
@@ -181,7 +153,7 @@ TEST_F(StorePrivacy, NothingMovesIntoAScanOnceItsDeletionHasBegun) {
     EXPECT_FALSE(fs::exists(store_->scanFolder(id))) << "round " << round << ": a write landed after the deletion";
     EXPECT_TRUE(store_->listGarments(id)->empty());
   }
-  EXPECT_TRUE(fs::is_empty(data() / "work")) << "refused work goes with its work folder";
+  EXPECT_TRUE(fs::is_empty(store_->workPath())) << "refused work goes with its work folder";
   EXPECT_TRUE(fs::is_empty(data() / "scans"));
 }
 
@@ -270,7 +242,7 @@ TEST(StoreSchema4, OpensAndRecordsConsentsItDidNotKeepAndForgetsIdsOfDeletedScan
     PRAGMA user_version=4;
   )sql");
   {
-    auto store = Store::open(data);
+    auto store = Store::open(data, test::storeOptions());
     ASSERT_TRUE(store) << store.error().message;
     auto customer = (*store)->findScan("00000000000000000000000000000c05");
     ASSERT_TRUE(customer && *customer) << "the scan is kept";
@@ -295,10 +267,10 @@ TEST(StoreSchema4, OpensAndRecordsConsentsItDidNotKeepAndForgetsIdsOfDeletedScan
   sqlite3_stmt* version = nullptr;
   ASSERT_EQ(sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &version, nullptr), SQLITE_OK);
   ASSERT_EQ(sqlite3_step(version), SQLITE_ROW);
-  EXPECT_EQ(sqlite3_column_int(version, 0), 5);
+  EXPECT_EQ(sqlite3_column_int(version, 0), 6);
   sqlite3_finalize(version);
   sqlite3_close(db);
-  auto again = Store::open(data);
+  auto again = Store::open(data, test::storeOptions());
   ASSERT_TRUE(again) << again.error().message;
   EXPECT_EQ((*(*again)->findScan(kScan))->consent.version, "2026-12");
 }

@@ -8,6 +8,7 @@
 
 #include "scanstation/server/store.hpp"
 #include "test_recording.hpp"
+#include "test_store.hpp"
 
 namespace scanstation::server {
 namespace {
@@ -59,7 +60,7 @@ TEST_P(OldStore, OpensAndKeepsItsGarmentsThenSketchedGarmentsOutlinesAndColours)
   test::TempFolder temp;
   const std::filesystem::path data = temp.path() / "data";
   writeOldDatabase(data, GetParam());
-  auto store = Store::open(data);
+  auto store = Store::open(data, test::storeOptions());
   ASSERT_TRUE(store) << store.error().message;
 
   auto old = (*store)->findGarment(kScan, "00000000000000aa");
@@ -93,7 +94,7 @@ TEST_P(OldStore, OpensAndKeepsItsGarmentsThenSketchedGarmentsOutlinesAndColours)
 
   // Opened again, as the daemon's next start does: nothing to move on.
   store->reset();
-  auto again = Store::open(data);
+  auto again = Store::open(data, test::storeOptions());
   ASSERT_TRUE(again) << again.error().message;
   EXPECT_EQ((*(*again)->findGarment(kScan, "00000000000000bb"))->colour, "#00aa00");
 }
