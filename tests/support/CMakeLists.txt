@@ -20,7 +20,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(scanstation_daemon_support STATIC daemon_process.cpp)
 target_include_directories(scanstation_daemon_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(SQLite3 REQUIRED)
-target_link_libraries(scanstation_daemon_support PUBLIC PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads
+target_link_libraries(scanstation_daemon_support PUBLIC scanstation::common PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE scanstation::server SQLite::SQLite3 scanstation_warnings)
 target_compile_definitions(scanstation_daemon_support PRIVATE SCANSTATION_SOURCE_DIR="${SCANSTATION_TEST_ROOT}"
   SCANSTATIOND="$<TARGET_FILE:scanstationd>")
