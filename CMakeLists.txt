@@ -14,6 +14,7 @@ endif()
 option(SCANSTATION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SCANSTATION_BENCHMARKS "Build the benchmark target" ON)
 option(SCANSTATION_TESTS "Build the unit and integration tests" ON)
+option(SCANSTATION_FUZZ "Build the libFuzzer targets of fuzz/ (clang; docs/fuzzing.md)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -44,6 +45,9 @@ add_subdirectory(core/garment)
 add_subdirectory(drivers)
 add_subdirectory(simulators)
 add_subdirectory(daemon)
+if(SCANSTATION_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(SCANSTATION_TESTS)
   enable_testing()

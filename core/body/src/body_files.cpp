@@ -70,11 +70,23 @@ Result<nlohmann::json> readDocument(const std::filesystem::path& path, std::stri
   if (!text) return fail(text.error());
   const nlohmann::json doc = nlohmann::json::parse(*text, nullptr, false);
   if (doc.is_discarded()) return fail(ErrorCode::InvalidInput, path.string() + ": not valid JSON");
-  if (!doc.is_object() || doc.value("format", "") != format)
+  // Types are checked before values are read: nlohmann's value() throws on a "format" that is
+  // not a string or a "version" that is not a number (fuzz/regressions/semantic_json).
+  auto fields = JsonFields::of(doc, "");
+  auto docFormat = fields ? fields->string("format") : fail(fields.error());
+  if (!docFormat || *docFormat != format)
     return fail(ErrorCode::InvalidInput, fmt::format("{}: not a {} document (format must be \"{}\")", path.string(), format, format));
-  if (doc.value("version", 0) != 1)
-    return fail(ErrorCode::Unsupported, fmt::format("{}: version {} (this build reads version 1)", path.string(), doc.value("version", 0)));
+  auto version = fields->integer("version", INT64_MIN, INT64_MAX);
+  if (!version) return fail(ErrorCode::InvalidInput, path.string() + ": " + version.error().message);
+  if (*version != 1)
+    return fail(ErrorCode::Unsupported, fmt::format("{}: version {} (this build reads version 1)", path.string(), *version));
   return doc;
+}
+
+// A number that may be left out (then `otherwise`), but is a number if given.
+Result<double> optionalNumber(const JsonFields& fields, const std::string& key, double otherwise) {
+  if (!fields.has(key)) return otherwise;
+  return fields.number(key);
 }
 
 Status readSemanticDocument(const std::filesystem::path& path, StoredBody& body) {
@@ -105,7 +117,8 @@ Status readMeasurementsDocument(const std::filesystem::path& path, Measurements&
   m.stature = float(*statureValue);
   auto girths = fields->object("girths");
   if (!girths) return fail(in(girths.error()));
-  for (const auto& [name, value] : (*doc)["girths"].items()) {
+  for (const auto& girth : (*doc)["girths"].items()) {
+    const std::string& name = girth.key();
     auto g = girths->object(name);
     if (!g) return fail(in(g.error()));
     auto tape = g->number("value");
@@ -113,9 +126,11 @@ Status readMeasurementsDocument(const std::filesystem::path& path, Measurements&
     auto point = plane ? vector3(*plane, "point") : fail(plane.error());
     auto normal = point ? vector3(*plane, "normal") : fail(point.error());
     auto part = normal ? partNamed(*g, "part") : fail(normal.error());
-    if (!part) return fail(in(part.error()));
-    m.girths.push_back({name, float(*tape), float(value.value("contour_length", *tape)), *part, *point, normal->normalized(),
-                        float(value.value("bridged_fraction", 0.0))});
+    // Optional, but typed: value("contour_length", ...) threw on a string (fuzz/regressions/measurements_json).
+    auto contour = part ? optionalNumber(*g, "contour_length", *tape) : fail(part.error());
+    auto bridged = contour ? optionalNumber(*g, "bridged_fraction", 0.0) : fail(contour.error());
+    if (!bridged) return fail(in(bridged.error()));
+    m.girths.push_back({name, float(*tape), float(*contour), *part, *point, normal->normalized(), float(*bridged)});
   }
   auto landmarks = fields->object("landmarks");
   if (!landmarks) return fail(in(landmarks.error()));

@@ -65,9 +65,12 @@ Result<SketchOutline> outlineFromJson(const JsonFields& sketch) {
     auto controls = c->array("controls");
     if (!controls) return fail(controls.error());
     curve.segment = *segment, curve.role = *role;
-    const nlohmann::json& inner = (*(*curves)[i])["inner"];
-    if (!inner.is_boolean()) return fail(ErrorCode::InvalidInput, c->pathOf("inner") + ": must be true or false");
-    curve.inner = inner.get<bool>();
+    // Looked up, not indexed: [] of a const object reads past its end where the key is missing
+    // (fuzz/regressions/garment_json).
+    const nlohmann::json& curveJson = *(*curves)[i];
+    const auto inner = curveJson.find("inner");
+    if (inner == curveJson.end() || !inner->is_boolean()) return fail(ErrorCode::InvalidInput, c->pathOf("inner") + ": must be true or false");
+    curve.inner = inner->get<bool>();
     if (!(*splineTension >= 0 && *splineTension <= 1)) return fail(ErrorCode::InvalidInput, c->pathOf("spline_tension") + ": must be from 0 to 1");
     curve.spline.tension = float(*splineTension);
     for (std::size_t k = 0; k < controls->size(); ++k) {
@@ -126,12 +129,16 @@ Result<Garment> readGarment(const std::filesystem::path& dir) {
   const nlohmann::json doc = nlohmann::json::parse(*text, nullptr, false);
   auto in = [&](const Error& e) { return Error{e.code, jsonPath.string() + ": " + e.message}; };
   if (doc.is_discarded()) return fail(ErrorCode::InvalidInput, jsonPath.string() + ": not valid JSON");
-  if (!doc.is_object() || doc.value("format", "") != "scanstation-garment")
-    return fail(ErrorCode::InvalidInput, jsonPath.string() + ": not a scanstation-garment document");
-  if (doc.value("version", 0) != 1)
-    return fail(ErrorCode::Unsupported, fmt::format("{}: version {} (this build reads version 1)", jsonPath.string(), doc.value("version", 0)));
+  // Types are checked before values are read: nlohmann's value() throws on a "format" that is
+  // not a string or a "version" that is not a number (fuzz/regressions/garment_json).
   auto fields = JsonFields::of(doc, "");
-  if (!fields) return fail(in(fields.error()));
+  auto format = fields ? fields->string("format") : fail(fields.error());
+  if (!format || *format != "scanstation-garment")
+    return fail(ErrorCode::InvalidInput, jsonPath.string() + ": not a scanstation-garment document");
+  auto version = fields->integer("version", INT64_MIN, INT64_MAX);
+  if (!version) return fail(in(version.error()));
+  if (*version != 1)
+    return fail(ErrorCode::Unsupported, fmt::format("{}: version {} (this build reads version 1)", jsonPath.string(), *version));
   Garment garment;
   auto name = fields->string("name");
   if (!name) return fail(in(name.error()));

@@ -2,6 +2,8 @@
 
 #include <png.h>
 
+#include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <string>
 
@@ -21,6 +23,32 @@ struct PngImage {
 };
 
 constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+// Every chunk must fit in the bytes: libpng allocates a chunk's buffer from its length field
+// before reading it, so 46 bytes claiming a 2 GB text chunk made it allocate 2 GB
+// (fuzz/regressions/png). A chunk before the image data is the header's problem, from there on
+// the data's, as libpng would report them.
+Status checkChunkLengths(std::span<const std::byte> bytes, const std::string& where) {
+  bool inData = false;
+  for (std::size_t at = sizeof kSignature; at < bytes.size();) {
+    const std::size_t left = bytes.size() - at;  // a chunk: length (4, big-endian), type (4), data, CRC (4)
+    std::uint32_t length = 0;
+    char type[4] = {};
+    if (left >= 8) {
+      for (std::size_t i = 0; i < 4; ++i) length = length << 8 | std::to_integer<std::uint32_t>(bytes[at + i]);
+      std::memcpy(type, bytes.data() + at + 4, 4);
+    }
+    inData = inData || std::memcmp(type, "IDAT", 4) == 0;
+    if (left < 12 || length > left - 12)
+      return fail(ErrorCode::Corrupt, where + (inData ? ": truncated or corrupt PNG data: " : ": unreadable PNG header: ") +
+                                          "the chunk at byte " + std::to_string(at) +
+                                          (left < 12 ? " is cut short" : " claims " + std::to_string(length) + " bytes, of which " +
+                                                                             std::to_string(left - 12) + " are there"));
+    if (std::memcmp(type, "IEND", 4) == 0) break;
+    at += 12 + length;
+  }
+  return {};
+}
 
 }  // namespace
 
@@ -49,6 +77,7 @@ Result<GrayImage> decodePng(std::span<const std::byte> bytes, std::string_view s
   const std::string where(source);
   if (bytes.size() < sizeof kSignature || std::memcmp(bytes.data(), kSignature, sizeof kSignature) != 0)
     return fail(ErrorCode::Corrupt, where + ": not a PNG file (bad signature)");
+  if (Status chunks = checkChunkLengths(bytes, where); !chunks) return fail(chunks.error());
   PngImage png;
   if (!png_image_begin_read_from_memory(&png.image, bytes.data(), bytes.size()))
     return fail(ErrorCode::Corrupt, where + ": unreadable PNG header: " + png.image.message);

@@ -200,6 +200,10 @@ Result<RecordingManifest> parseManifest(std::string_view text, std::string_view 
   } catch (const json::parse_error& e) {
     return fail(ErrorCode::InvalidInput,
                 std::string(source) + ": malformed JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+  } catch (const json::exception& e) {
+    // Not every failure of json::parse is a parse_error: a number beyond a double ("1e999") is
+    // out_of_range (fuzz/regressions/recording_manifest).
+    return fail(ErrorCode::InvalidInput, std::string(source) + ": malformed JSON: " + e.what());
   }
   auto manifest = manifestFromJson(root);
   if (!manifest) return fail(manifest.error().context(source));

@@ -1,0 +1,7 @@
+// libFuzzer target: scanstationd's config in TOML (fuzz/targets.hpp).
+#include "targets.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  scanstation::fuzz::feedDaemonConfig({data, size});
+  return 0;
+}

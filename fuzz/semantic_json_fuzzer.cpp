@@ -1,0 +1,7 @@
+// libFuzzer target: a body folder's semantic.json (fuzz/targets.hpp).
+#include "targets.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  scanstation::fuzz::feedSemanticJson({data, size});
+  return 0;
+}
