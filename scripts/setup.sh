@@ -22,6 +22,8 @@ packages=(
   libtinygltf-dev nodejs libcpp-httplib-dev openssl
   # tests and benchmarks (PCL is the textbook baseline the cloud benchmark compares against)
   libgtest-dev libgmock-dev libbenchmark-dev libpcl-dev
+  # fuzzing (scripts/fuzz.sh, docs/fuzzing.md): clang 16 with its libFuzzer, llvm-16's symbolizer
+  clang-16 libclang-rt-16-dev llvm-16
   # the touch UI's browser tests: Debian's Chromium, headless (WebGL through SwiftShader), and
   # the font the UI is drawn in
   chromium fonts-liberation
