@@ -49,7 +49,9 @@ class ScratchFolder {
  public:
   ScratchFolder() {
     const char* tmp = std::getenv("TMPDIR");
-    const fs::path base = tmp && *tmp ? fs::path(tmp) : fs::is_directory("/dev/shm") ? fs::path("/dev/shm") : fs::temp_directory_path();
+    const fs::path base = tmp && *tmp                    ? fs::path(tmp)
+                          : fs::is_directory("/dev/shm") ? fs::path("/dev/shm")
+                                                         : fs::temp_directory_path();
     std::string pattern = (base / "scanstation-fuzz-XXXXXX").string();
     if (::mkdtemp(pattern.data()) == nullptr) harnessFailed("cannot create a scratch folder " + pattern);
     path_ = pattern;
@@ -121,7 +123,9 @@ bool feedStationWiring(Bytes input) {
   return parseStationWiring(text(input), source).has_value();
 }
 
-bool feedDaemonConfig(Bytes input) { return server::parseConfig(text(input), "/etc/scanstation/scanstation.toml").has_value(); }
+bool feedDaemonConfig(Bytes input) {
+  return server::parseConfig(text(input), "/etc/scanstation/scanstation.toml").has_value();
+}
 
 bool feedHeadControllerReply(Bytes input) {
   // Each reply decoded as the driver takes it, then worded as its logs and events word it.
@@ -139,19 +143,21 @@ bool feedLabelledMeshPly(Bytes input) {
 }
 
 bool feedSemanticJson(Bytes input) {
-  static const fs::path folder =
-      scratch().folderWith("semantic", {{"body.ply", tetrahedronPly("scanstation-body")}, {"measurements.json", std::string(kMeasurementsJson)}});
+  static const fs::path folder = scratch().folderWith(
+      "semantic",
+      {{"body.ply", tetrahedronPly("scanstation-body")}, {"measurements.json", std::string(kMeasurementsJson)}});
   return body::readSemanticBody(withInput(folder, "semantic.json", input)).has_value();
 }
 
 bool feedMeasurementsJson(Bytes input) {
-  static const fs::path folder =
-      scratch().folderWith("measurements", {{"body.ply", tetrahedronPly("scanstation-body")}, {"semantic.json", std::string(kSemanticJson)}});
+  static const fs::path folder = scratch().folderWith("measurements", {{"body.ply", tetrahedronPly("scanstation-body")},
+                                                                       {"semantic.json", std::string(kSemanticJson)}});
   return body::readSemanticBody(withInput(folder, "measurements.json", input)).has_value();
 }
 
 bool feedGarmentJson(Bytes input) {
-  static const fs::path folder = scratch().folderWith("garment", {{"garment.ply", tetrahedronPly("scanstation-garment")}});
+  static const fs::path folder =
+      scratch().folderWith("garment", {{"garment.ply", tetrahedronPly("scanstation-garment")}});
   withInput(folder, "garment.json", input);
   const bool garment = garment::readGarment(folder).has_value();
   const bool record = garment::readGarmentRecord(folder).has_value();

@@ -123,9 +123,11 @@ int main(int argc, char** argv) {
   std::filesystem::path configFile = "config/scanstation.toml";
   ConfigOverrides overrides;
   app.add_option("--config", configFile, "configuration (TOML; every key is documented in config/scanstation.toml)");
-  app.add_option("--listen", overrides.listen, "HOST:PORT to listen on, overriding server.listen (port 0: any free port)");
+  app.add_option("--listen", overrides.listen,
+                 "HOST:PORT to listen on, overriding server.listen (port 0: any free port)");
   app.add_option("--data", overrides.dataFolder, "data folder, overriding store.data");
-  app.add_option("--rig", overrides.rigBackend, "rig backend, overriding rig.backend: sim:RECORDING[?faults] or hardware:STATION_WIRING");
+  app.add_option("--rig", overrides.rigBackend,
+                 "rig backend, overriding rig.backend: sim:RECORDING[?faults] or hardware:STATION_WIRING");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -155,18 +157,20 @@ int main(int argc, char** argv) {
   const RecoveryReport& recovery = (*store)->recovery();
   if (recovery.interruptedScans + recovery.removedLeftovers + recovery.sealedPlainFiles > 0)
     log->warn("store {}: {} interrupted scans marked failed, {} leftovers removed, {} files kept in plain sealed",
-              config->dataFolder.string(), recovery.interruptedScans, recovery.removedLeftovers, recovery.sealedPlainFiles);
+              config->dataFolder.string(), recovery.interruptedScans, recovery.removedLeftovers,
+              recovery.sealedPlainFiles);
 
   auto rig = openRig(*config);
   if (!rig) return exitWithError(rig.error().message);
   EventBus events;
   GarmentService garments(**store, events);
-  auto scans = ScanService::create(**store, events, garments, std::move(*rig),
-                                   {config->rigBackend, config->frameTimeout, config->retention, config->fieldRecordings});
+  auto scans =
+      ScanService::create(**store, events, garments, std::move(*rig),
+                          {config->rigBackend, config->frameTimeout, config->retention, config->fieldRecordings});
   if (!scans) return exitWithError(scans.error().message);
 
-  auto http = HttpApi::start({config->listen, config->maxRequestBytes, config->uiFolder, std::move(*operatorToken), config->downloads,
-                              std::move(*tls)},
+  auto http = HttpApi::start({config->listen, config->maxRequestBytes, config->uiFolder, std::move(*operatorToken),
+                              config->downloads, std::move(*tls)},
                              **scans, garments, **store, events);
   if (!http) return exitWithError(http.error().message);
   const std::string host = config->listen.host.find(':') != std::string::npos && !config->listen.host.starts_with('[')
@@ -179,8 +183,8 @@ int main(int argc, char** argv) {
     std::printf("download links at %s (listening on %s:%d)\n", config->downloads.publicUrl.c_str(),
                 config->downloads.listen->host.c_str(), *links);
   std::fflush(stdout);
-  log->info("listening on {}, rig {}, data {} (sealed), work {} (RAM)", address, config->rigBackend, config->dataFolder.string(),
-            (*store)->workPath().string());
+  log->info("listening on {}, rig {}, data {} (sealed), work {} (RAM)", address, config->rigBackend,
+            config->dataFolder.string(), (*store)->workPath().string());
   notifyReady("listening on " + address);
 
   // The loop: a signal, or every tick the watchdog and the retention sweep.
@@ -195,7 +199,8 @@ int main(int argc, char** argv) {
     if (watchdog && (*scans)->healthy() && (*http)->answers(kHttpAnswerLimit)) notifyWatchdog();
     if (sweep.due()) {
       if (auto removed = (*scans)->removeExpired(); !removed) log->error("retention: {}", removed.error().message);
-      if (auto pruned = (*store)->pruneAudit(config->auditRetention); !pruned) log->error("audit retention: {}", pruned.error().message);
+      if (auto pruned = (*store)->pruneAudit(config->auditRetention); !pruned)
+        log->error("audit retention: {}", pruned.error().message);
     }
   }
 

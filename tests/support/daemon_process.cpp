@@ -8,8 +8,8 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -34,7 +34,8 @@ std::vector<char*> argv(std::vector<std::string>& arguments) {
 using Environment = std::vector<std::pair<std::string, std::string>>;
 
 // Forks and execs the daemon with stdout to `stdoutFd` (if not -1) and stderr to `log`.
-pid_t spawn(std::vector<std::string> arguments, int stdoutFd, const fs::path& log, const Environment& environment = {}) {
+pid_t spawn(std::vector<std::string> arguments, int stdoutFd, const fs::path& log,
+            const Environment& environment = {}) {
   arguments.insert(arguments.begin(), SCANSTATIOND);
   const pid_t pid = ::fork();
   if (pid == 0) {
@@ -91,7 +92,8 @@ Result<server::SecretKey> scanKeyOf(const fs::path& dataFolder, const std::strin
   sqlite3_stmt* select = nullptr;
   std::vector<std::byte> wrapped;
   if (sqlite3_prepare_v2(db, "SELECT wrapped_key FROM scans WHERE id = ?", -1, &select, nullptr) == SQLITE_OK &&
-      sqlite3_bind_text(select, 1, scanId.c_str(), -1, SQLITE_TRANSIENT) == SQLITE_OK && sqlite3_step(select) == SQLITE_ROW) {
+      sqlite3_bind_text(select, 1, scanId.c_str(), -1, SQLITE_TRANSIENT) == SQLITE_OK &&
+      sqlite3_step(select) == SQLITE_ROW) {
     const auto* p = static_cast<const std::byte*>(sqlite3_column_blob(select, 0));
     if (p) wrapped.assign(p, p + sqlite3_column_bytes(select, 0));
   }
@@ -103,12 +105,14 @@ Result<server::SecretKey> scanKeyOf(const fs::path& dataFolder, const std::strin
 
 }  // namespace
 
-Status openSealedFolder(const fs::path& dataFolder, const std::string& scanId, const fs::path& relative, const fs::path& into) {
+Status openSealedFolder(const fs::path& dataFolder, const std::string& scanId, const fs::path& relative,
+                        const fs::path& into) {
   auto key = scanKeyOf(dataFolder, scanId);
   if (!key) return fail(key.error());
   const fs::path root = dataFolder / "scans" / scanId / relative;
   std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
     if (!it->is_regular_file()) continue;
     const fs::path inside = it->path().lexically_relative(root);
     auto context = server::fileContext(scanId, relative / inside);
@@ -131,11 +135,14 @@ std::string daemonConfig(const DaemonSettings& s) {
     if (s.shareLinkSeconds) downloads += "link_seconds = " + std::to_string(s.shareLinkSeconds) + "\n";
   }
   return "[server]\nlisten = \"" + s.listenHost + ":0\"\nmax_request_bytes = " + std::to_string(s.maxRequestBytes) +
-         "\nui = \"" + (s.uiFolder.empty() ? std::string(SCANSTATION_SOURCE_DIR "/ui") : s.uiFolder.string()) + "\"\n"
-         "[store]\ndata = \"" + s.dataFolder.string() + "\"\nretention_seconds = " + std::to_string(s.retentionSeconds) +
+         "\nui = \"" + (s.uiFolder.empty() ? std::string(SCANSTATION_SOURCE_DIR "/ui") : s.uiFolder.string()) +
+         "\"\n"
+         "[store]\ndata = \"" +
+         s.dataFolder.string() + "\"\nretention_seconds = " + std::to_string(s.retentionSeconds) +
          "\nstation_key_file = \"" + s.dataFolder.string() + ".station-key\"\n" +
-         (s.workRoot.empty() ? std::string() : "work = \"" + s.workRoot.string() + "\"\n") + "[rig]\nbackend = \"" + s.rigBackend + "\"\n[access]\noperator_token_file = \"" + s.dataFolder.string() +
-         ".token\"\n" + downloads + "[log]\nlevel = \"info\"\n";
+         (s.workRoot.empty() ? std::string() : "work = \"" + s.workRoot.string() + "\"\n") + "[rig]\nbackend = \"" +
+         s.rigBackend + "\"\n[access]\noperator_token_file = \"" + s.dataFolder.string() + ".token\"\n" + downloads +
+         "[log]\nlevel = \"info\"\n";
 }
 
 void writeDaemonSecrets(const DaemonSettings& settings, const std::string& token) {
@@ -211,12 +218,13 @@ EventStream::EventStream(int port, std::string path, std::string token) {
   thread_ = std::thread([this, port, path = std::move(path), token = std::move(token)] {
     httplib::Client client("127.0.0.1", port);
     client.set_read_timeout(std::chrono::seconds(30));
-    client.Get(path, token.empty() ? httplib::Headers{} : authorization(token), [this](const char* data, std::size_t length) {
-      std::lock_guard lock(mutex_);
-      parse(std::string_view(data, length));
-      changed_.notify_all();
-      return !stop_;
-    });
+    client.Get(path, token.empty() ? httplib::Headers{} : authorization(token),
+               [this](const char* data, std::size_t length) {
+                 std::lock_guard lock(mutex_);
+                 parse(std::string_view(data, length));
+                 changed_.notify_all();
+                 return !stop_;
+               });
     std::lock_guard lock(mutex_);
     ended_ = true;
     changed_.notify_all();

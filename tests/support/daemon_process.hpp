@@ -30,7 +30,7 @@ inline constexpr const char* kStationKey = "qL3V8ZtN0xkYp2Wd5HcJr7MfBs9Ga1Eo4Ui6
 
 struct DaemonSettings {
   std::filesystem::path dataFolder;
-  std::string rigBackend;           // sim:RECORDING[?faults]
+  std::string rigBackend;  // sim:RECORDING[?faults]
   int retentionSeconds = 86400;
   std::filesystem::path workRoot;  // [store] work (on tmpfs); empty: the daemon's default
   std::size_t maxRequestBytes = 4096;
@@ -55,8 +55,8 @@ void writeDaemonSecrets(const DaemonSettings& settings, const std::string& token
 // A scan's sealed folder `relative` (e.g. "body") under a test daemon's data folder, opened into
 // `into` (which exists) as that daemon would open it with kStationKey: for tests that read what
 // it keeps.
-Status openSealedFolder(const std::filesystem::path& dataFolder, const std::string& scanId, const std::filesystem::path& relative,
-                        const std::filesystem::path& into);
+Status openSealedFolder(const std::filesystem::path& dataFolder, const std::string& scanId,
+                        const std::filesystem::path& relative, const std::filesystem::path& into);
 
 class DaemonProcess {
  public:

@@ -22,7 +22,9 @@ inline server::SecretKey testStationKey(std::byte fill = std::byte{0x5c}) {
       .value();
 }
 
-inline server::StoreOptions storeOptions(std::byte fill = std::byte{0x5c}) { return {testStationKey(fill), "/dev/shm"}; }
+inline server::StoreOptions storeOptions(std::byte fill = std::byte{0x5c}) {
+  return {testStationKey(fill), "/dev/shm"};
+}
 
 // A ready customer scan `id`, with its consent, created now.
 inline server::ScanRecord readyScan(const std::string& id) {

@@ -1,8 +1,8 @@
 #include "scanstation/body/body_files.hpp"
 
+#include <fmt/format.h>
 #include <bit>
 #include <cstring>
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -15,13 +15,17 @@ static_assert(std::endian::native == std::endian::little, "body PLY records are 
 
 namespace {
 
-Error bad(std::string_view source, const std::string& what) { return {ErrorCode::InvalidInput, fmt::format("{}: {}", source, what)}; }
+Error bad(std::string_view source, const std::string& what) {
+  return {ErrorCode::InvalidInput, fmt::format("{}: {}", source, what)};
+}
 
 // The header as labelledMeshToPly writes it, line by line; the counts of its two elements.
-Result<std::pair<std::size_t, std::size_t>> readHeader(std::istringstream& in, std::string_view source, std::string_view kind) {
+Result<std::pair<std::size_t, std::size_t>> readHeader(std::istringstream& in, std::string_view source,
+                                                       std::string_view kind) {
   auto expect = [&](std::string_view wanted) -> Status {
     std::string line;
-    if (!std::getline(in, line) || line != wanted) return fail(bad(source, fmt::format("expected '{}' in the header, found '{}'", wanted, line)));
+    if (!std::getline(in, line) || line != wanted)
+      return fail(bad(source, fmt::format("expected '{}' in the header, found '{}'", wanted, line)));
     return {};
   };
   if (Status s = expect("ply"); !s) return fail(s.error());
@@ -35,11 +39,13 @@ Result<std::pair<std::size_t, std::size_t>> readHeader(std::istringstream& in, s
   std::size_t vertices = 0, faces = 0;
   while (std::getline(in, line) && line.starts_with("comment ")) {
   }
-  if (std::sscanf(line.c_str(), "element vertex %zu", &vertices) != 1) return fail(bad(source, fmt::format("expected 'element vertex N', found '{}'", line)));
+  if (std::sscanf(line.c_str(), "element vertex %zu", &vertices) != 1)
+    return fail(bad(source, fmt::format("expected 'element vertex N', found '{}'", line)));
   for (std::string_view p : {"property float x", "property float y", "property float z"})
     if (Status s = expect(p); !s) return fail(s.error());
   std::getline(in, line);
-  if (std::sscanf(line.c_str(), "element face %zu", &faces) != 1) return fail(bad(source, fmt::format("expected 'element face N', found '{}'", line)));
+  if (std::sscanf(line.c_str(), "element face %zu", &faces) != 1)
+    return fail(bad(source, fmt::format("expected 'element face N', found '{}'", line)));
   for (std::string_view p : {"property list uchar uint vertex_indices", "property uchar part", "end_header"})
     if (Status s = expect(p); !s) return fail(s.error());
   return std::pair{vertices, faces};
@@ -75,11 +81,13 @@ Result<nlohmann::json> readDocument(const std::filesystem::path& path, std::stri
   auto fields = JsonFields::of(doc, "");
   auto docFormat = fields ? fields->string("format") : fail(fields.error());
   if (!docFormat || *docFormat != format)
-    return fail(ErrorCode::InvalidInput, fmt::format("{}: not a {} document (format must be \"{}\")", path.string(), format, format));
+    return fail(ErrorCode::InvalidInput,
+                fmt::format("{}: not a {} document (format must be \"{}\")", path.string(), format, format));
   auto version = fields->integer("version", INT64_MIN, INT64_MAX);
   if (!version) return fail(ErrorCode::InvalidInput, path.string() + ": " + version.error().message);
   if (*version != 1)
-    return fail(ErrorCode::Unsupported, fmt::format("{}: version {} (this build reads version 1)", path.string(), *version));
+    return fail(ErrorCode::Unsupported,
+                fmt::format("{}: version {} (this build reads version 1)", path.string(), *version));
   return doc;
 }
 
@@ -95,9 +103,10 @@ Status readSemanticDocument(const std::filesystem::path& path, StoredBody& body)
   auto fields = JsonFields::of(*doc, "");
   auto levels = fields ? fields->object("levels") : fail(fields.error());
   if (!levels) return fail(ErrorCode::InvalidInput, path.string() + ": " + levels.error().message);
-  for (auto [key, into] : {std::pair{"floor", &body.levels.floor}, std::pair{"crotch", &body.levels.crotch}, std::pair{"neck", &body.levels.neck},
-                           std::pair{"crown", &body.levels.crown}, std::pair{"left_armpit", &body.levels.armpit[Left]},
-                           std::pair{"right_armpit", &body.levels.armpit[Right]}}) {
+  for (auto [key, into] :
+       {std::pair{"floor", &body.levels.floor}, std::pair{"crotch", &body.levels.crotch},
+        std::pair{"neck", &body.levels.neck}, std::pair{"crown", &body.levels.crown},
+        std::pair{"left_armpit", &body.levels.armpit[Left]}, std::pair{"right_armpit", &body.levels.armpit[Right]}}) {
     auto v = level(*levels, key);
     if (!v) return fail(ErrorCode::InvalidInput, path.string() + ": " + v.error().message);
     *into = *v;
@@ -148,9 +157,10 @@ KeyLevels keyLevelsOf(const Segmentation& s) { return {s.floorY, s.crotchY, s.ne
 
 std::string labelledMeshToPly(const TriangleMesh& mesh, const std::vector<BodyPart>& faceParts, std::string_view kind) {
   std::string header = fmt::format("ply\nformat binary_little_endian 1.0\ncomment {} version 1\n", kind);
-  for (std::size_t p = 0; p < bodyPartCount; ++p) header += fmt::format("comment part {} {}\n", p, partName(BodyPart(p)));
-  header += fmt::format("element vertex {}\nproperty float x\nproperty float y\nproperty float z\nelement face {}\n", mesh.vertices.size(),
-                        mesh.triangles.size()) +
+  for (std::size_t p = 0; p < bodyPartCount; ++p)
+    header += fmt::format("comment part {} {}\n", p, partName(BodyPart(p)));
+  header += fmt::format("element vertex {}\nproperty float x\nproperty float y\nproperty float z\nelement face {}\n",
+                        mesh.vertices.size(), mesh.triangles.size()) +
             "property list uchar uint vertex_indices\nproperty uchar part\nend_header\n";
   std::string out = header;
   out.reserve(header.size() + mesh.vertices.size() * 12 + mesh.triangles.size() * 14);
@@ -172,7 +182,8 @@ Result<BodySurface> parseLabelledMeshPly(std::string_view bytes, std::string_vie
   const auto [vertices, faces] = *counts;
   const std::size_t start = std::size_t(in.tellg());
   // Counts beyond the file's size could not fit: refused before they are multiplied or allocated.
-  const std::size_t need = vertices > bytes.size() || faces > bytes.size() ? bytes.size() + 1 : vertices * 12 + faces * 14;
+  const std::size_t need =
+      vertices > bytes.size() || faces > bytes.size() ? bytes.size() + 1 : vertices * 12 + faces * 14;
   if (bytes.size() < start || bytes.size() - start != need)
     return fail(ErrorCode::Corrupt, fmt::format("{}: {} bytes of data for {} vertices and {} faces", source,
                                                 bytes.size() - std::min(bytes.size(), start), vertices, faces));
@@ -189,10 +200,13 @@ Result<BodySurface> parseLabelledMeshPly(std::string_view bytes, std::string_vie
   surface.vertexParts.assign(vertices, BodyPart::Torso);
   std::vector<std::uint8_t> assigned(vertices, 0);
   for (std::size_t f = 0; f < faces; ++f, data += 14) {
-    if (std::uint8_t(data[0]) != 3) return fail(bad(source, fmt::format("face {}: {} corners; a body's faces are triangles", f, int(std::uint8_t(data[0])))));
+    if (std::uint8_t(data[0]) != 3)
+      return fail(
+          bad(source, fmt::format("face {}: {} corners; a body's faces are triangles", f, int(std::uint8_t(data[0])))));
     std::memcpy(surface.mesh.triangles[f].data(), data + 1, 12);
     const std::uint8_t part = std::uint8_t(data[13]);
-    if (part >= bodyPartCount) return fail(bad(source, fmt::format("face {}: part {} is not one of the {} parts", f, part, bodyPartCount)));
+    if (part >= bodyPartCount)
+      return fail(bad(source, fmt::format("face {}: part {} is not one of the {} parts", f, part, bodyPartCount)));
     surface.faceParts.push_back(BodyPart(part));
     for (std::uint32_t v : surface.mesh.triangles[f]) {
       if (v >= vertices) return fail(bad(source, fmt::format("face {}: vertex {} of {}", f, v, vertices)));

@@ -57,7 +57,8 @@ Status writeNewFile(const fs::path& path, std::span<const std::byte> bytes, bool
 // they are (chmod would follow them).
 Status makeTreePrivate(const fs::path& root) {
   std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
     const fs::file_status status = it->symlink_status(ec);
     if (ec) break;
     if (status.type() != fs::file_type::directory && status.type() != fs::file_type::regular) continue;
@@ -102,7 +103,7 @@ Result<std::string> readFile(const fs::path& path) {
     return fail(ErrorCode::Io, path.string() + ": cannot open for reading: " + systemError(err));
   }
   // Read in one go into a string of the file's size (a stream iterator costs 5x more).
-  struct stat info{};
+  struct stat info {};
   std::string data;
   if (::fstat(fd, &info) == 0 && S_ISREG(info.st_mode)) data.resize(std::size_t(info.st_size));
   std::size_t filled = 0;
@@ -199,7 +200,9 @@ Result<TemporaryDirectory> TemporaryDirectory::create(const fs::path& parent) {
   return TemporaryDirectory(std::move(folder));
 }
 
-TemporaryDirectory::TemporaryDirectory(TemporaryDirectory&& other) noexcept : path_(std::move(other.path_)) { other.path_.clear(); }
+TemporaryDirectory::TemporaryDirectory(TemporaryDirectory&& other) noexcept : path_(std::move(other.path_)) {
+  other.path_.clear();
+}
 
 TemporaryDirectory::~TemporaryDirectory() {
   if (path_.empty()) return;

@@ -1,7 +1,7 @@
 #include "scanstation/garment/garment_files.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "scanstation/body/body_files.hpp"
@@ -27,11 +27,15 @@ nlohmann::json outlineToJson(const SketchOutline& outline) {
                       {"spline_tension", rounded(c.spline.tension, 0.001)},
                       {"controls", controls}});
   }
-  return {{"category", categoryName(outline.category)}, {"tension", rounded(outline.tension, 0.001)}, {"curves", curves}, {"notes", outline.notes}};
+  return {{"category", categoryName(outline.category)},
+          {"tension", rounded(outline.tension, 0.001)},
+          {"curves", curves},
+          {"notes", outline.notes}};
 }
 
 template <typename E>
-Result<E> enumNamed(const JsonFields& fields, const std::string& key, std::initializer_list<E> values, std::string_view (*nameOf)(E)) {
+Result<E> enumNamed(const JsonFields& fields, const std::string& key, std::initializer_list<E> values,
+                    std::string_view (*nameOf)(E)) {
   auto name = fields.string(key);
   if (!name) return fail(name.error());
   for (E v : values)
@@ -48,7 +52,8 @@ Result<SketchOutline> outlineFromJson(const JsonFields& sketch) {
   out.category = *parsedCategory;
   auto tension = sketch.number("tension");
   if (!tension) return fail(tension.error());
-  if (!(*tension >= 0 && *tension <= 1)) return fail(ErrorCode::InvalidInput, sketch.pathOf("tension") + ": must be from 0 to 1");
+  if (!(*tension >= 0 && *tension <= 1))
+    return fail(ErrorCode::InvalidInput, sketch.pathOf("tension") + ": must be from 0 to 1");
   out.tension = float(*tension);
   auto curves = sketch.array("curves");
   if (!curves) return fail(curves.error());
@@ -56,9 +61,13 @@ Result<SketchOutline> outlineFromJson(const JsonFields& sketch) {
     auto c = JsonFields::of(*(*curves)[i], fmt::format("{}[{}]", sketch.pathOf("curves"), i));
     if (!c) return fail(c.error());
     SketchCurve curve;
-    auto segment = enumNamed(*c, "segment", {SketchSegment::Trunk, SketchSegment::LeftArm, SketchSegment::RightArm}, segmentName);
+    auto segment =
+        enumNamed(*c, "segment", {SketchSegment::Trunk, SketchSegment::LeftArm, SketchSegment::RightArm}, segmentName);
     if (!segment) return fail(segment.error());
-    auto role = enumNamed(*c, "role", {CurveRole::LowSide, CurveRole::HighSide, CurveRole::BottomEdge, CurveRole::TopEdge, CurveRole::Strap}, roleName);
+    auto role = enumNamed(
+        *c, "role",
+        {CurveRole::LowSide, CurveRole::HighSide, CurveRole::BottomEdge, CurveRole::TopEdge, CurveRole::Strap},
+        roleName);
     if (!role) return fail(role.error());
     auto splineTension = c->number("spline_tension");
     if (!splineTension) return fail(splineTension.error());
@@ -69,25 +78,33 @@ Result<SketchOutline> outlineFromJson(const JsonFields& sketch) {
     // (fuzz/regressions/garment_json).
     const nlohmann::json& curveJson = *(*curves)[i];
     const auto inner = curveJson.find("inner");
-    if (inner == curveJson.end() || !inner->is_boolean()) return fail(ErrorCode::InvalidInput, c->pathOf("inner") + ": must be true or false");
+    if (inner == curveJson.end() || !inner->is_boolean())
+      return fail(ErrorCode::InvalidInput, c->pathOf("inner") + ": must be true or false");
     curve.inner = inner->get<bool>();
-    if (!(*splineTension >= 0 && *splineTension <= 1)) return fail(ErrorCode::InvalidInput, c->pathOf("spline_tension") + ": must be from 0 to 1");
+    if (!(*splineTension >= 0 && *splineTension <= 1))
+      return fail(ErrorCode::InvalidInput, c->pathOf("spline_tension") + ": must be from 0 to 1");
     curve.spline.tension = float(*splineTension);
     for (std::size_t k = 0; k < controls->size(); ++k) {
       const nlohmann::json& p = *(*controls)[k];
-      const auto coordinate = [&](std::size_t j) { return p.is_array() && p.size() == 2 && p[j].is_number() && std::abs(p[j].get<double>()) <= maxSketchCoordinateMm; };
+      const auto coordinate = [&](std::size_t j) {
+        return p.is_array() && p.size() == 2 && p[j].is_number() &&
+               std::abs(p[j].get<double>()) <= maxSketchCoordinateMm;
+      };
       if (!coordinate(0) || !coordinate(1))
-        return fail(ErrorCode::InvalidInput, fmt::format("{}.controls[{}]: must be [x, y], each within {} mm", c->path(), k, maxSketchCoordinateMm));
+        return fail(ErrorCode::InvalidInput, fmt::format("{}.controls[{}]: must be [x, y], each within {} mm",
+                                                         c->path(), k, maxSketchCoordinateMm));
       curve.spline.controls.emplace_back(p[0].get<float>(), p[1].get<float>());
     }
-    if (curve.spline.controls.size() < 2) return fail(ErrorCode::InvalidInput, c->path() + ".controls: a curve needs two control points at least");
+    if (curve.spline.controls.size() < 2)
+      return fail(ErrorCode::InvalidInput, c->path() + ".controls: a curve needs two control points at least");
     out.curves.push_back(std::move(curve));
   }
   if (sketch.has("notes")) {
     auto notes = sketch.array("notes");
     if (!notes) return fail(notes.error());
     for (std::size_t i = 0; i < notes->size(); ++i) {
-      if (!(*notes)[i]->is_string()) return fail(ErrorCode::InvalidInput, fmt::format("{}[{}]: must be a string", sketch.pathOf("notes"), i));
+      if (!(*notes)[i]->is_string())
+        return fail(ErrorCode::InvalidInput, fmt::format("{}[{}]: must be a string", sketch.pathOf("notes"), i));
       out.notes.push_back((*notes)[i]->get<std::string>());
     }
   }
@@ -103,11 +120,15 @@ std::string garmentToJson(const Garment& garment, const GarmentRecord& record) {
                         {"version", 1},
                         {"units", "mm"},
                         {"name", garment.name},
-                        {"colour", {std::round(garment.colour[0] * 1000) / 1000, std::round(garment.colour[1] * 1000) / 1000,
-                                    std::round(garment.colour[2] * 1000) / 1000, std::round(garment.colour[3] * 1000) / 1000}},
+                        {"colour",
+                         {std::round(garment.colour[0] * 1000) / 1000, std::round(garment.colour[1] * 1000) / 1000,
+                          std::round(garment.colour[2] * 1000) / 1000, std::round(garment.colour[3] * 1000) / 1000}},
                         {"parameters", parameters},
                         {"body", record.body},
-                        {"mesh", {{"file", "garment.ply"}, {"vertices", garment.mesh.vertices.size()}, {"triangles", garment.mesh.triangles.size()}}}};
+                        {"mesh",
+                         {{"file", "garment.ply"},
+                          {"vertices", garment.mesh.vertices.size()},
+                          {"triangles", garment.mesh.triangles.size()}}}};
   if (garment.sketch) doc["sketch"] = outlineToJson(*garment.sketch);
   doc["worn_over"] = record.wornOver ? nlohmann::json(*record.wornOver) : nlohmann::json(nullptr);
   return doc.dump(1) + "\n";
@@ -115,7 +136,9 @@ std::string garmentToJson(const Garment& garment, const GarmentRecord& record) {
 
 std::string sketchOutlineToJson(const SketchOutline& outline) { return outlineToJson(outline).dump(); }
 
-std::string garmentToPly(const Garment& garment) { return body::labelledMeshToPly(garment.mesh, garment.faceParts, plyKind); }
+std::string garmentToPly(const Garment& garment) {
+  return body::labelledMeshToPly(garment.mesh, garment.faceParts, plyKind);
+}
 
 Status writeGarmentFiles(const Garment& garment, const GarmentRecord& record, const std::filesystem::path& dir) {
   if (Status s = writeFileAtomically(dir / "garment.ply", garmentToPly(garment)); !s) return s;
@@ -138,7 +161,8 @@ Result<Garment> readGarment(const std::filesystem::path& dir) {
   auto version = fields->integer("version", INT64_MIN, INT64_MAX);
   if (!version) return fail(in(version.error()));
   if (*version != 1)
-    return fail(ErrorCode::Unsupported, fmt::format("{}: version {} (this build reads version 1)", jsonPath.string(), *version));
+    return fail(ErrorCode::Unsupported,
+                fmt::format("{}: version {} (this build reads version 1)", jsonPath.string(), *version));
   Garment garment;
   auto name = fields->string("name");
   if (!name) return fail(in(name.error()));

@@ -14,9 +14,7 @@ namespace {
 // C++ object is ever skipped over.
 struct PngImage {
   png_image image{};
-  PngImage() {
-    image.version = PNG_IMAGE_VERSION;
-  }
+  PngImage() { image.version = PNG_IMAGE_VERSION; }
   ~PngImage() { png_image_free(&image); }
   PngImage(const PngImage&) = delete;
   PngImage& operator=(const PngImage&) = delete;
@@ -40,10 +38,12 @@ Status checkChunkLengths(std::span<const std::byte> bytes, const std::string& wh
     }
     inData = inData || std::memcmp(type, "IDAT", 4) == 0;
     if (left < 12 || length > left - 12)
-      return fail(ErrorCode::Corrupt, where + (inData ? ": truncated or corrupt PNG data: " : ": unreadable PNG header: ") +
+      return fail(ErrorCode::Corrupt, where +
+                                          (inData ? ": truncated or corrupt PNG data: " : ": unreadable PNG header: ") +
                                           "the chunk at byte " + std::to_string(at) +
-                                          (left < 12 ? " is cut short" : " claims " + std::to_string(length) + " bytes, of which " +
-                                                                             std::to_string(left - 12) + " are there"));
+                                          (left < 12 ? " is cut short"
+                                                     : " claims " + std::to_string(length) + " bytes, of which " +
+                                                           std::to_string(left - 12) + " are there"));
     if (std::memcmp(type, "IEND", 4) == 0) break;
     at += 12 + length;
   }
@@ -88,8 +88,7 @@ Result<GrayImage> decodePng(std::span<const std::byte> bytes, std::string_view s
                                              std::to_string(png.image.height) + " is larger than any camera (" +
                                              std::to_string(kMaxSide) + " per side)");
   // Frames are 8-bit gray; refuse to silently convert colour or 16-bit images.
-  if (png.image.format != PNG_FORMAT_GRAY)
-    return fail(ErrorCode::InvalidInput, where + ": PNG is not 8-bit grayscale");
+  if (png.image.format != PNG_FORMAT_GRAY) return fail(ErrorCode::InvalidInput, where + ": PNG is not 8-bit grayscale");
   GrayImage image(static_cast<int>(png.image.width), static_cast<int>(png.image.height));
   if (!png_image_finish_read(&png.image, nullptr, image.pixels.data(), 0, nullptr))
     return fail(ErrorCode::Corrupt, where + ": truncated or corrupt PNG data: " + png.image.message);

@@ -12,7 +12,8 @@ using nlohmann::json;
 constexpr std::string_view kFormat = "scanstation-recording";
 
 bool isSha256Hex(const std::string& s) {
-  return s.size() == 64 && std::ranges::all_of(s, [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+  return s.size() == 64 &&
+         std::ranges::all_of(s, [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
 }
 
 // A frame file must stay inside the recording's folder.
@@ -22,18 +23,22 @@ bool isSafeRelativePath(const std::string& file) {
   return std::ranges::none_of(p, [](const std::filesystem::path& part) { return part == ".." || part == "."; });
 }
 
-Error invalid(const std::string& path, const std::string& what) { return Error{ErrorCode::InvalidInput, path + ": " + what}; }
+Error invalid(const std::string& path, const std::string& what) {
+  return Error{ErrorCode::InvalidInput, path + ": " + what};
+}
 
 Result<FrameRecord> frameFromJson(const JsonFields& f, const PatternFrame& expected) {
   FrameRecord frame;
   auto file = f.string("file");
   if (!file) return fail(file.error());
-  if (!isSafeRelativePath(*file)) return fail(invalid(f.pathOf("file"), "'" + *file + "' is not a relative path inside the recording"));
+  if (!isSafeRelativePath(*file))
+    return fail(invalid(f.pathOf("file"), "'" + *file + "' is not a relative path inside the recording"));
   frame.file = *file;
   auto pattern = f.string("pattern");
   if (!pattern) return fail(pattern.error());
   if (*pattern != expected.name())
-    return fail(invalid(f.pathOf("pattern"), "is '" + *pattern + "' but the rig's pattern set has '" + expected.name() + "' here"));
+    return fail(invalid(f.pathOf("pattern"),
+                        "is '" + *pattern + "' but the rig's pattern set has '" + expected.name() + "' here"));
   frame.pattern = expected;
   auto exposure = f.integer("exposure_us", 1, 10'000'000);
   if (!exposure) return fail(exposure.error());
@@ -69,8 +74,9 @@ Result<HeadRecording> headFromJson(const JsonFields& f, const RigDefinition& rig
   head.height = int(*height);
   if (head.width != rigHead->camera.model.width || head.height != rigHead->camera.model.height)
     return fail(invalid(f.path(), std::to_string(head.width) + "x" + std::to_string(head.height) +
-                                      " frames, but the rig's camera is " + std::to_string(rigHead->camera.model.width) +
-                                      "x" + std::to_string(rigHead->camera.model.height)));
+                                      " frames, but the rig's camera is " +
+                                      std::to_string(rigHead->camera.model.width) + "x" +
+                                      std::to_string(rigHead->camera.model.height)));
   auto frames = f.array("frames");
   if (!frames) return fail(frames.error());
   const auto expected = rig.patterns.frames();
@@ -107,12 +113,14 @@ Result<RecordingManifest> manifestFromJson(const json& root) {
   if (!f) return fail(f.error());
   auto format = f->string("format");
   if (!format) return fail(format.error());
-  if (*format != kFormat) return fail(invalid("format", "is '" + *format + "', expected '" + std::string(kFormat) + "'"));
+  if (*format != kFormat)
+    return fail(invalid("format", "is '" + *format + "', expected '" + std::string(kFormat) + "'"));
   auto version = f->integer("version", INT64_MIN, INT64_MAX);
   if (!version) return fail(version.error());
   if (*version != kRecordingVersion)
-    return fail(ErrorCode::Unsupported, "version: " + std::to_string(*version) + " is not supported (this build reads " +
-                                            std::to_string(kRecordingVersion) + ")");
+    return fail(ErrorCode::Unsupported, "version: " + std::to_string(*version) +
+                                            " is not supported (this build reads " + std::to_string(kRecordingVersion) +
+                                            ")");
   RecordingManifest manifest;
   auto createdBy = f->string("created_by");
   if (!createdBy) return fail(createdBy.error());
@@ -183,8 +191,12 @@ std::string manifestToJsonText(const RecordingManifest& manifest) {
   json events = json::array();
   for (const auto& e : manifest.events)
     events.push_back({{"timestamp_us", e.timestampUs}, {"kind", e.kind}, {"head", e.headId}, {"message", e.message}});
-  json root = {{"format", kFormat},      {"version", kRecordingVersion}, {"created_by", manifest.createdBy},
-               {"rig", rigToJson(manifest.rig)}, {"heads", std::move(heads)}, {"events", std::move(events)}};
+  json root = {{"format", kFormat},
+               {"version", kRecordingVersion},
+               {"created_by", manifest.createdBy},
+               {"rig", rigToJson(manifest.rig)},
+               {"heads", std::move(heads)},
+               {"events", std::move(events)}};
   if (manifest.groundTruth)
     root["ground_truth"] = {{"mesh", manifest.groundTruth->mesh}, {"sha256", manifest.groundTruth->sha256}};
   return root.dump(1) + "\n";

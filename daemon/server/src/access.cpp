@@ -26,7 +26,9 @@ std::string randomHex(std::size_t bytes) {
   return hex;
 }
 
-std::string tokenDigest(std::string_view token) { return sha256Hex(std::as_bytes(std::span(token.data(), token.size()))); }
+std::string tokenDigest(std::string_view token) {
+  return sha256Hex(std::as_bytes(std::span(token.data(), token.size())));
+}
 
 bool constantTimeEquals(std::string_view a, std::string_view b) {
   // Digests first: equal lengths, so the loop's length says nothing about the secret.

@@ -19,13 +19,18 @@ Status checkJsonShape(std::string_view text) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (inString) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') inString = false;
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        inString = false;
       continue;
     }
     switch (c) {
-      case '"': inString = true; break;
+      case '"':
+        inString = true;
+        break;
       case '[':
       case '{':
         if (++depth > kMaxJsonDepth)
@@ -39,10 +44,12 @@ Status checkJsonShape(std::string_view text) {
         break;
       case ',':
         if (depth > 0 && ++entries[depth] >= kMaxJsonEntries)
-          return fail(ErrorCode::InvalidInput, "a list or object in the body has more than " + std::to_string(kMaxJsonEntries) +
-                                                   " entries (at byte " + std::to_string(i) + ")");
+          return fail(ErrorCode::InvalidInput, "a list or object in the body has more than " +
+                                                   std::to_string(kMaxJsonEntries) + " entries (at byte " +
+                                                   std::to_string(i) + ")");
         break;
-      default: break;
+      default:
+        break;
     }
   }
   return {};
@@ -79,7 +86,8 @@ Result<std::vector<body::Point2>> strokeFromJson(const std::string& edge, const 
 // A strokes document ("scanstation-strokes"), checked by the garment core, which names where in it a fault is.
 Result<garment::Sketch> sketchFromJson(const nlohmann::json& document) {
   if (!document.is_object())
-    return fail(ErrorCode::InvalidInput, "strokes: must be a strokes document {\"format\": \"scanstation-strokes\", \"version\": 1, ...}");
+    return fail(ErrorCode::InvalidInput,
+                "strokes: must be a strokes document {\"format\": \"scanstation-strokes\", \"version\": 1, ...}");
   auto sketch = garment::parseSketch(document.dump());
   // Whatever the core calls it (an unknown version is Unsupported), a document it refuses is a malformed request.
   if (!sketch) return fail(ErrorCode::InvalidInput, "strokes: " + sketch.error().message);
@@ -130,20 +138,25 @@ Result<ScanStartBody> scanStartFromJson(std::string_view text) {
       start.consent = *given;
     } else if (key == "consent_version") {
       // Kept in the store and shown to staff: short, printable.
-      const bool printable = value.is_string() && !value.get<std::string>().empty() && value.get<std::string>().size() <= 64 &&
-                             std::ranges::all_of(value.get<std::string>(), [](unsigned char c) { return c > 32 && c < 127; });
-      if (!printable) return fail(ErrorCode::InvalidInput, "consent_version: must be the consent text's version (1 to 64 printable characters, no spaces)");
+      const bool printable =
+          value.is_string() && !value.get<std::string>().empty() && value.get<std::string>().size() <= 64 &&
+          std::ranges::all_of(value.get<std::string>(), [](unsigned char c) { return c > 32 && c < 127; });
+      if (!printable)
+        return fail(ErrorCode::InvalidInput,
+                    "consent_version: must be the consent text's version (1 to 64 printable characters, no spaces)");
       start.consentVersion = value.get<std::string>();
     } else if (key == "field_recording") {
       auto given = flag(value, key);
       if (!given) return fail(given.error());
       start.fieldRecording = *given;
     } else {
-      return fail(ErrorCode::InvalidInput, "unknown field '" + key + "' (a scan takes consent, consent_version, field_recording)");
+      return fail(ErrorCode::InvalidInput,
+                  "unknown field '" + key + "' (a scan takes consent, consent_version, field_recording)");
     }
   }
   if (start.consent && start.consentVersion.empty())
-    return fail(ErrorCode::InvalidInput, "consent_version: required: the version of the consent text the customer agreed to");
+    return fail(ErrorCode::InvalidInput,
+                "consent_version: required: the version of the consent text the customer agreed to");
   return start;
 }
 
@@ -153,7 +166,8 @@ Result<TestScanBody> testScanFromJson(std::string_view text) {
   auto body = objectBody(text, "{\"keep_frames\": BOOL}");
   if (!body) return fail(body.error());
   for (const auto& [key, value] : body->items()) {
-    if (key != "keep_frames") return fail(ErrorCode::InvalidInput, "unknown field '" + key + "' (a test scan takes keep_frames)");
+    if (key != "keep_frames")
+      return fail(ErrorCode::InvalidInput, "unknown field '" + key + "' (a test scan takes keep_frames)");
     auto keep = flag(value, key);
     if (!keep) return fail(keep.error());
     test.keepFrames = *keep;
@@ -199,14 +213,16 @@ Result<GarmentRequest> garmentRequestFromJson(std::string_view text, GarmentBody
     } else if (key == "colour") {
       // A colour of its own, or null: its pattern's own again.
       if (!value.is_null() && !(value.is_string() && linearColour(value.get<std::string>())))
-        return fail(ErrorCode::InvalidInput, "colour: must be \"#rrggbb\" (sRGB, as CSS writes it) or null (the pattern's own)");
+        return fail(ErrorCode::InvalidInput,
+                    "colour: must be \"#rrggbb\" (sRGB, as CSS writes it) or null (the pattern's own)");
       request.colour = value.is_null() ? "" : value.get<std::string>();
     } else if (key == "tension" || key == "density") {
       if (!value.is_number()) return fail(ErrorCode::InvalidInput, key + ": must be a number");
       (key == "tension" ? request.tension : request.density) = value.get<float>();
     } else {
       return fail(ErrorCode::InvalidInput, "unknown field '" + key +
-                                               "' (a garment takes pattern, params, strokes, over, colour; a sketched one strokes, moves, tension, density, over, colour)");
+                                               "' (a garment takes pattern, params, strokes, over, colour; a sketched "
+                                               "one strokes, moves, tension, density, over, colour)");
     }
   }
   return request;

@@ -17,9 +17,11 @@ namespace fs = std::filesystem;
 constexpr std::string_view kLogLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
 
 Status checkRigBackend(const std::string& backend) {
-  if ((backend.starts_with("sim:") || backend.starts_with("hardware:")) && backend.find(':') + 1 < backend.size()) return {};
+  if ((backend.starts_with("sim:") || backend.starts_with("hardware:")) && backend.find(':') + 1 < backend.size())
+    return {};
   return fail(ErrorCode::InvalidInput,
-              "'" + backend + "': expected sim:RECORDING_FOLDER[?faults] or hardware:STATION_WIRING (a config/stations/*.toml)");
+              "'" + backend +
+                  "': expected sim:RECORDING_FOLDER[?faults] or hardware:STATION_WIRING (a config/stations/*.toml)");
 }
 
 // Reads one section's keys into the config; each key's reader checks its own value.
@@ -36,12 +38,14 @@ class SectionReader {
     if (auto v = node.value<std::string>(); v && !v->empty()) return *v;
     return fail(wrong(node, key, "expected a non-empty string"));
   }
-  Result<std::int64_t> integer(const toml::node& node, const std::string& key, std::int64_t min, std::int64_t max) const {
+  Result<std::int64_t> integer(const toml::node& node, const std::string& key, std::int64_t min,
+                               std::int64_t max) const {
     auto v = node.value<std::int64_t>();
     if (!v || !node.is_integer()) return fail(wrong(node, key, "expected an integer"));
     if (*v < min || *v > max)
-      return fail(wrong(node, key, std::to_string(*v) + " is out of range [" + std::to_string(min) + ", " +
-                                       std::to_string(max) + "]"));
+      return fail(
+          wrong(node, key,
+                std::to_string(*v) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]"));
     return *v;
   }
   Result<fs::path> path(const toml::node& node, const std::string& key) const {
@@ -77,7 +81,10 @@ class SectionReader {
       return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == ':' || c == '[' || c == ']';
     });
     if (authority.empty() || !plain || authority.size() > 260)
-      return fail(wrong(node, key, "'" + *v + "': expected https://HOST or https://HOST:PORT (no path): download links are served over HTTPS only"));
+      return fail(wrong(
+          node, key,
+          "'" + *v +
+              "': expected https://HOST or https://HOST:PORT (no path): download links are served over HTTPS only"));
     return v;
   }
   Result<std::string> logLevel(const toml::node& node, const std::string& key) const {
@@ -93,8 +100,10 @@ class SectionReader {
   std::string resolveRigBackend(const std::string& backend) const {
     const std::size_t colon = backend.find(':');
     const std::size_t query = backend.find('?');
-    const std::string path = backend.substr(colon + 1, query == std::string::npos ? std::string::npos : query - colon - 1);
-    return backend.substr(0, colon + 1) + resolve(path).string() + (query == std::string::npos ? "" : backend.substr(query));
+    const std::string path =
+        backend.substr(colon + 1, query == std::string::npos ? std::string::npos : query - colon - 1);
+    return backend.substr(0, colon + 1) + resolve(path).string() +
+           (query == std::string::npos ? "" : backend.substr(query));
   }
 
   std::string source_;
@@ -106,11 +115,14 @@ using KeyReader = std::function<Status(const toml::node&, const std::string& key
 // Keys earlier versions took, and what replaced them: a station's old config says what to change.
 const std::map<std::string, std::string> kRemovedKeys = {
     {"server.api_from_network",
-     "removed: the kiosk's listener answers the station's own screen only; download links have a listener of their own ([downloads] listen)"},
+     "removed: the kiosk's listener answers the station's own screen only; download links have a listener of their own "
+     "([downloads] listen)"},
     {"access.operator_token",
-     "removed: the token is a secret, not config: put it in a file of mode 0600 named by access.operator_token_file, or in the "
+     "removed: the token is a secret, not config: put it in a file of mode 0600 named by access.operator_token_file, "
+     "or in the "
      "systemd credential operator-token"},
-    {"downloads.share_host", "removed: set [downloads] listen and public_url (https://HOST:PORT, as phones reach the station)"},
+    {"downloads.share_host",
+     "removed: set [downloads] listen and public_url (https://HOST:PORT, as phones reach the station)"},
 };
 
 Status readSections(const toml::table& root, const std::map<std::string, std::map<std::string, KeyReader>>& sections,
@@ -119,7 +131,8 @@ Status readSections(const toml::table& root, const std::map<std::string, std::ma
     const std::string section(sectionKey.str());
     const auto known = sections.find(section);
     if (known == sections.end() || !sectionNode.is_table())
-      return fail(reader.wrong(sectionNode, section, "unknown section ([server], [store], [rig], [access], [downloads], [log])"));
+      return fail(reader.wrong(sectionNode, section,
+                               "unknown section ([server], [store], [rig], [access], [downloads], [log])"));
     for (const auto& [key, node] : *sectionNode.as_table()) {
       const std::string name = section + "." + std::string(key.str());
       const auto keyReader = known->second.find(std::string(key.str()));
@@ -145,26 +158,32 @@ Status checkDownloads(const DownloadsConfig& downloads, const std::string& sourc
       return wrong("listen", "missing: public_url and TLS are set, but no listener for the links");
     return {};
   }
-  if (downloads.publicUrl.empty()) return wrong("public_url", "missing: the https:// address phones reach the links at");
+  if (downloads.publicUrl.empty())
+    return wrong("public_url", "missing: the https:// address phones reach the links at");
   if (downloads.tlsCertificate.has_value() != downloads.tlsKey.has_value())
-    return wrong(downloads.tlsKey ? "tls_certificate" : "tls_key", "missing: TLS needs both the certificate and its key");
+    return wrong(downloads.tlsKey ? "tls_certificate" : "tls_key",
+                 "missing: TLS needs both the certificate and its key");
   // Without TLS of its own, the links reach phones only through an HTTPS proxy on this machine.
   if (!downloads.tlsCertificate && !isLoopback(downloads.listen->host))
-    return wrong("listen", downloads.listen->host + " without TLS: set tls_certificate and tls_key, or listen on loopback behind an "
-                                                   "HTTPS reverse proxy (download links are never plain HTTP on the network)");
+    return wrong("listen", downloads.listen->host +
+                               " without TLS: set tls_certificate and tls_key, or listen on loopback behind an "
+                               "HTTPS reverse proxy (download links are never plain HTTP on the network)");
   return {};
 }
 
 Status checkComplete(const DaemonConfig& config, const std::string& source) {
-  auto missing = [&](const std::string& key) { return fail(ErrorCode::InvalidInput, source + ": " + key + ": missing"); };
+  auto missing = [&](const std::string& key) {
+    return fail(ErrorCode::InvalidInput, source + ": " + key + ": missing");
+  };
   if (config.dataFolder.empty()) return missing("store.data");
   if (config.rigBackend.empty()) return missing("rig.backend");
   if (config.uiFolder.empty()) return missing("server.ui");
   // The kiosk's listener takes scans and deletes them: the station's own browser only.
   if (!isLoopback(config.listen.host))
-    return fail(ErrorCode::InvalidInput, source + ": server.listen: " + config.listen.host +
-                                             " is not a loopback address: this listener serves the station's own screen only; "
-                                             "download links have a listener of their own ([downloads] listen)");
+    return fail(ErrorCode::InvalidInput,
+                source + ": server.listen: " + config.listen.host +
+                    " is not a loopback address: this listener serves the station's own screen only; "
+                    "download links have a listener of their own ([downloads] listen)");
   return checkDownloads(config.downloads, source);
 }
 
@@ -186,7 +205,8 @@ Result<ListenAddress> parseListenAddress(std::string_view text) {
 }
 
 bool isLoopback(std::string_view host) {
-  if (host.starts_with('[') && host.ends_with(']')) host = host.substr(1, host.size() - 2);  // [::1], as a listen address writes it
+  if (host.starts_with('[') && host.ends_with(']'))
+    host = host.substr(1, host.size() - 2);  // [::1], as a listen address writes it
   if (host.starts_with("::ffff:")) host.remove_prefix(7);
   return host == "localhost" || host.starts_with("127.") || host == "::1";
 }
@@ -197,8 +217,8 @@ Result<DaemonConfig> parseConfig(std::string_view text, const fs::path& source) 
   try {
     root = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
-    return fail(ErrorCode::InvalidInput, name + ":" + std::to_string(e.source().begin.line) + ": " +
-                                             std::string(e.description()));
+    return fail(ErrorCode::InvalidInput,
+                name + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
   }
   const SectionReader reader(name, source.parent_path());
   DaemonConfig config;

@@ -1,10 +1,10 @@
 #include "scanstation/server/garment_service.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <deque>
-#include <fmt/format.h>
 
 #include "scanstation/common/files.hpp"
 #include "scanstation/common/logging.hpp"
@@ -29,9 +29,12 @@ constexpr float kMaxSketchDensity = 3;
 
 const char* kindName(garment::ParameterKind kind) {
   switch (kind) {
-    case garment::ParameterKind::Ease: return "ease";
-    case garment::ParameterKind::Edge: return "edge";
-    case garment::ParameterKind::Density: return "density";
+    case garment::ParameterKind::Ease:
+      return "ease";
+    case garment::ParameterKind::Edge:
+      return "edge";
+    case garment::ParameterKind::Density:
+      return "density";
   }
   return "ease";
 }
@@ -64,7 +67,8 @@ Status checkDensity(float density) {
 }  // namespace
 
 std::optional<std::array<float, 4>> linearColour(std::string_view css) {
-  if (css.size() != 7 || css[0] != '#' || !std::ranges::all_of(css.substr(1), [](char c) { return std::isxdigit(static_cast<unsigned char>(c)); }))
+  if (css.size() != 7 || css[0] != '#' ||
+      !std::ranges::all_of(css.substr(1), [](char c) { return std::isxdigit(static_cast<unsigned char>(c)); }))
     return std::nullopt;
   std::array<float, 4> linear{0, 0, 0, 1};
   for (std::size_t i = 0; i < 3; ++i) {
@@ -86,7 +90,7 @@ Status checkColour(const std::optional<std::string>& colour) {
 
 struct GarmentService::Dressing {
   body::StoredBody body;
-  std::optional<garment::DressForm> form;  // on body.surface, which therefore never moves
+  std::optional<garment::DressForm> form;            // on body.surface, which therefore never moves
   std::map<std::string, garment::Garment> garments;  // by id, each at its row's revision
 };
 
@@ -161,11 +165,12 @@ Result<const garment::Garment*> GarmentService::fitted(Dressing& dressing, const
   return &(dressing.garments[row.id] = std::move(*read));
 }
 
-Result<GarmentService::Cut> GarmentService::patternCut(const Dressing& dressing, const GarmentRow& row, garment::Parameters base,
-                                                      const GarmentRequest& request) const {
+Result<GarmentService::Cut> GarmentService::patternCut(const Dressing& dressing, const GarmentRow& row,
+                                                       garment::Parameters base, const GarmentRequest& request) const {
   if (request.sketch || !request.moves.empty() || request.tension || request.density)
     return fail(ErrorCode::InvalidInput,
-                "a " + row.pattern + " from the library takes params and strokes; moves, tension and density are a sketched garment's");
+                "a " + row.pattern +
+                    " from the library takes params and strokes; moves, tension and density are a sketched garment's");
   auto spec = garment::findGarment(row.pattern);
   if (!spec) return fail(spec.error().context("pattern"));
   for (const auto& [name, value] : request.parameters) base[name] = value;
@@ -179,10 +184,12 @@ Result<GarmentService::Cut> GarmentService::patternCut(const Dressing& dressing,
   return Cut{*spec, std::move(*parameters), std::nullopt};
 }
 
-Result<GarmentService::Cut> GarmentService::sketchCut(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request) {
+Result<GarmentService::Cut> GarmentService::sketchCut(Dressing& dressing, const GarmentRow& row,
+                                                      const GarmentRequest& request) {
   if (!request.parameters.empty() || !request.strokes.empty())
     return fail(ErrorCode::InvalidInput,
-                "a sketched garment takes moves of its control points, tension and density; params and strokes are a library pattern's");
+                "a sketched garment takes moves of its control points, tension and density; params and strokes are a "
+                "library pattern's");
   garment::SketchOutline outline;
   if (request.sketch) {
     auto recognised = garment::recogniseSketch(*request.sketch, *dressing.form);
@@ -192,11 +199,13 @@ Result<GarmentService::Cut> GarmentService::sketchCut(Dressing& dressing, const 
     // The outline it was last fitted from, which its garment.json keeps across restarts.
     auto stored = fitted(dressing, row);
     if (!stored) return fail(stored.error());
-    if (!(*stored)->sketch) return fail(ErrorCode::Corrupt, "garment " + row.id + ": its garment.json has no sketch outline");
+    if (!(*stored)->sketch)
+      return fail(ErrorCode::Corrupt, "garment " + row.id + ": its garment.json has no sketch outline");
     outline = *(*stored)->sketch;
   }
   for (std::size_t i = 0; i < request.moves.size(); ++i) {
-    if (Status s = garment::moveControlPoint(outline, request.moves[i]); !s) return fail(s.error().context(fmt::format("moves[{}]", i)));
+    if (Status s = garment::moveControlPoint(outline, request.moves[i]); !s)
+      return fail(s.error().context(fmt::format("moves[{}]", i)));
   }
   if (request.tension) {
     if (Status s = checkTension(*request.tension); !s) return fail(s.error());
@@ -210,7 +219,8 @@ Result<GarmentService::Cut> GarmentService::sketchCut(Dressing& dressing, const 
   return Cut{nullptr, std::move(parameters), std::move(outline)};
 }
 
-Result<GarmentService::Cut> GarmentService::cutOf(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request) {
+Result<GarmentService::Cut> GarmentService::cutOf(Dressing& dressing, const GarmentRow& row,
+                                                  const GarmentRequest& request) {
   if (row.sketched()) return sketchCut(dressing, row, request);
   return patternCut(dressing, row, parametersFromRow(row), request);
 }
@@ -236,7 +246,8 @@ Status GarmentService::fitAndStore(Dressing& dressing, GarmentRow& row, const Cu
   return storeRevision(dressing, row, std::move(next), std::move(fit->garment), isNew);
 }
 
-Status GarmentService::storeRevision(Dressing& dressing, GarmentRow& row, GarmentRow next, garment::Garment garment, bool isNew) {
+Status GarmentService::storeRevision(Dressing& dressing, GarmentRow& row, GarmentRow next, garment::Garment garment,
+                                     bool isNew) {
   if (const auto chosen = linearColour(next.colour)) garment.colour = *chosen;  // else the pattern's own, as fitted
   auto glb = sceneToGlb({{garmentSceneMesh(garment)}});
   if (!glb) return fail(glb.error());
@@ -251,7 +262,8 @@ Status GarmentService::storeRevision(Dressing& dressing, GarmentRow& row, Garmen
     // folder removes it).
     auto staging = StagingDirectory::create(staged);
     if (!staging) return fail(staging.error());
-    const garment::GarmentRecord record{"scan " + row.scanId, row.over.empty() ? std::nullopt : std::optional(row.over)};
+    const garment::GarmentRecord record{"scan " + row.scanId,
+                                        row.over.empty() ? std::nullopt : std::optional(row.over)};
     if (Status s = garment::writeGarmentFiles(garment, record, staging->path()); !s) return s;
     if (Status s = writeFile(staging->path() / "garment.glb", std::as_bytes(std::span(*glb))); !s) return s;
     if (Status s = staging->commit(); !s) return s;
@@ -259,8 +271,12 @@ Status GarmentService::storeRevision(Dressing& dressing, GarmentRow& row, Garmen
   if (Status s = store_.commitGarment(next, staged, isNew ? std::nullopt : std::optional(row)); !s) return s;
   dressing.garments[row.id] = std::move(garment);
   row = next;
-  events_.publish("garment", {{"scan", row.scanId}, {"id", row.id}, {"pattern", row.pattern}, {"revision", row.revision},
-                              {"change", isNew ? "created" : "updated"}},
+  events_.publish("garment",
+                  {{"scan", row.scanId},
+                   {"id", row.id},
+                   {"pattern", row.pattern},
+                   {"revision", row.revision},
+                   {"change", isNew ? "created" : "updated"}},
                   row.scanId);
   return {};
 }
@@ -277,9 +293,15 @@ Result<nlohmann::json> GarmentService::library(const std::optional<std::string>&
   for (const garment::GarmentSpec& g : garment::garmentLibrary()) {
     nlohmann::json parameters = nlohmann::json::array();
     for (const garment::ParameterSpec& p : garment::garmentParameters(g, levels))
-      parameters.push_back({{"name", p.name}, {"kind", kindName(p.kind)}, {"unit", p.unit}, {"description", p.description},
-                            {"default", p.value}, {"min", p.min}, {"max", p.max}});
-    garments.push_back({{"name", g.name}, {"description", g.description}, {"colour", g.colour}, {"parameters", parameters}});
+      parameters.push_back({{"name", p.name},
+                            {"kind", kindName(p.kind)},
+                            {"unit", p.unit},
+                            {"description", p.description},
+                            {"default", p.value},
+                            {"min", p.min},
+                            {"max", p.max}});
+    garments.push_back(
+        {{"name", g.name}, {"description", g.description}, {"colour", g.colour}, {"parameters", parameters}});
   }
   return nlohmann::json{{"body", scanId ? nlohmann::json(*scanId) : nlohmann::json("generic")}, {"garments", garments}};
 }
@@ -289,14 +311,17 @@ Result<GarmentRow> GarmentService::create(const std::string& scanId, const Garme
   auto d = dressing(scanId);
   if (!d) return fail(d.error());
   if (Status s = checkColour(request.colour); !s) return fail(s.error());
-  GarmentRow row{randomHex(kGarmentIdBytes), scanId, request.pattern, "{}", request.over, 1, unixMillisecondsNow(), 0, "", request.colour.value_or("")};
+  GarmentRow row{
+      randomHex(kGarmentIdBytes), scanId, request.pattern, "{}", request.over, 1, unixMillisecondsNow(), 0, "",
+      request.colour.value_or("")};
   auto cut = request.sketch ? sketchCut(**d, row, request) : patternCut(**d, row, {}, request);
   if (!cut) return fail(cut.error());
   if (Status s = fitAndStore(**d, row, *cut, true); !s) return fail(s.error());
   return row;
 }
 
-Result<std::vector<GarmentRow>> GarmentService::update(const std::string& scanId, const std::string& id, const GarmentRequest& request) {
+Result<std::vector<GarmentRow>> GarmentService::update(const std::string& scanId, const std::string& id,
+                                                       const GarmentRequest& request) {
   std::lock_guard lock(mutex_);
   auto d = dressing(scanId);
   if (!d) return fail(d.error());
@@ -306,7 +331,8 @@ Result<std::vector<GarmentRow>> GarmentService::update(const std::string& scanId
   GarmentRow changed = **row;
   if (Status s = checkColour(request.colour); !s) return fail(s.error());
   if (!request.pattern.empty() && request.pattern != changed.pattern)
-    return fail(ErrorCode::InvalidInput, "pattern: garment " + id + " is a " + changed.pattern + "; a new pattern is a new garment");
+    return fail(ErrorCode::InvalidInput,
+                "pattern: garment " + id + " is a " + changed.pattern + "; a new pattern is a new garment");
   if (!request.over.empty() && request.over != changed.over)
     return fail(ErrorCode::InvalidInput, "over: a garment's layer is set when it is made");
   // A new colour alone: the garment as it is, stored again in it; nothing needs fitting again.
@@ -365,8 +391,8 @@ Status GarmentService::remove(const std::string& scanId, const std::string& id) 
   if (!all) return fail(all.error());
   for (const GarmentRow& above : *all)
     if (above.over == id)
-      return fail(ErrorCode::InvalidState, "garment " + above.id + " (" + above.pattern + ") is worn over garment " + id +
-                                               ": remove it first");
+      return fail(ErrorCode::InvalidState,
+                  "garment " + above.id + " (" + above.pattern + ") is worn over garment " + id + ": remove it first");
   // The row first: a crash after it leaves a folder of no garment, which the next start removes.
   if (Status s = store_.deleteGarment(scanId, id); !s) return s;
   std::error_code ec;

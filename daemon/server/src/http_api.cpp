@@ -46,7 +46,9 @@ enum class Listener { Kiosk, Downloads };
 
 // JSON as sent: text the daemon did not write (a USB serial, a file name) may hold bytes that are
 // not UTF-8, which become U+FFFD instead of an exception.
-std::string jsonText(const nlohmann::json& value) { return value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
+std::string jsonText(const nlohmann::json& value) {
+  return value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
 
 HttpResponse jsonResponse(int status, const nlohmann::json& body) {
   HttpResponse response;
@@ -65,9 +67,12 @@ HttpResponse errorResponse(const HttpError& error) {
 // that says no more than that (its message may name the data folder's paths), logged in full.
 HttpError httpError(const Error& error) {
   switch (error.code) {
-    case ErrorCode::NotFound: return {404, "not_found", error.message};
-    case ErrorCode::InvalidState: return {409, "conflict", error.message};
-    case ErrorCode::InvalidInput: return {400, "bad_request", error.message};
+    case ErrorCode::NotFound:
+      return {404, "not_found", error.message};
+    case ErrorCode::InvalidState:
+      return {409, "conflict", error.message};
+    case ErrorCode::InvalidInput:
+      return {400, "bad_request", error.message};
     default:
       logger("http")->error("{}", error.message);
       return {500, "internal", "the request failed inside the daemon; the station's log has the details"};
@@ -91,9 +96,9 @@ std::string timing(std::chrono::steady_clock::time_point started) {
 
 // Who is calling, once the route's access check passed.
 struct Caller {
-  std::string actor;      // "public", "customer", "operator", "share-link"
-  std::string scanId;     // the {id} of the path, when it has one (the scan of a {token})
-  std::string garmentId;  // the {gid} of the path, when it has one
+  std::string actor;              // "public", "customer", "operator", "share-link"
+  std::string scanId;             // the {id} of the path, when it has one (the scan of a {token})
+  std::string garmentId;          // the {gid} of the path, when it has one
   std::int64_t linkEndsAtMs = 0;  // a share link's, Unix time
 };
 
@@ -134,7 +139,8 @@ struct HttpApi::Impl {
       std::string authority = options.downloads.publicUrl.substr(std::string_view("https://").size());
       std::ranges::transform(authority, authority.begin(), [](unsigned char c) { return char(std::tolower(c)); });
       downloadsAuthorities.push_back(authority);
-      if (!authority.ends_with(":443") && authority.find(':') == std::string::npos) downloadsAuthorities.push_back(authority + ":443");
+      if (!authority.ends_with(":443") && authority.find(':') == std::string::npos)
+        downloadsAuthorities.push_back(authority + ":443");
     }
   }
 
@@ -175,7 +181,9 @@ struct HttpApi::Impl {
     return table;
   }
 
-  static Listener listenerOf(const Route& route) { return route.info.access == Access::ShareLink ? Listener::Downloads : Listener::Kiosk; }
+  static Listener listenerOf(const Route& route) {
+    return route.info.access == Access::ShareLink ? Listener::Downloads : Listener::Kiosk;
+  }
 
   HttpResponse serve(Listener listener, const HttpRequest& request) {
     const auto started = std::chrono::steady_clock::now();
@@ -204,12 +212,15 @@ struct HttpApi::Impl {
     }
     // A known path with a method it does not take: 405, and the methods it does take.
     if (!allowed.empty()) {
-      HttpResponse response = errorResponse({405, "method_not_allowed", "this method is not allowed here (allowed: " + allowed + ")"});
+      HttpResponse response =
+          errorResponse({405, "method_not_allowed", "this method is not allowed here (allowed: " + allowed + ")"});
       response.setHeader("Allow", allowed);
       return response;
     }
-    if (listener == Listener::Downloads) return asProblemPage(errorResponse({404, "not_found", "There is no such download link."}));
-    if (request.path.starts_with("/api/")) return errorResponse({404, "not_found", "no such endpoint (the API: docs/api/openapi.json)"});
+    if (listener == Listener::Downloads)
+      return asProblemPage(errorResponse({404, "not_found", "There is no such download link."}));
+    if (request.path.starts_with("/api/"))
+      return errorResponse({404, "not_found", "no such endpoint (the API: docs/api/openapi.json)"});
     if (method != "GET") {
       HttpResponse response = errorResponse({405, "method_not_allowed", "the UI's files take GET only"});
       response.setHeader("Allow", "GET");
@@ -236,8 +247,10 @@ struct HttpApi::Impl {
   // Staff reading a customer's scan, and a phone taking a file by a link: each in the audit log.
   void auditRead(const Route& route, const Caller& caller) {
     std::string action;
-    if (caller.actor == "operator" && route.info.method == "GET" && route.info.access == Access::ScanOwner) action = "staff-read";
-    if (caller.actor == "operator" && route.info.path == "/api/v1/operator/scans" && route.info.method == "GET") action = "staff-read";
+    if (caller.actor == "operator" && route.info.method == "GET" && route.info.access == Access::ScanOwner)
+      action = "staff-read";
+    if (caller.actor == "operator" && route.info.path == "/api/v1/operator/scans" && route.info.method == "GET")
+      action = "staff-read";
     if (caller.actor == "share-link" && route.info.path != "/share/{token}") action = "share-download";
     if (action.empty() || route.info.path.ends_with("/events")) return;
     const std::string detail = route.info.path.substr(route.info.path.rfind('/') + 1);
@@ -245,7 +258,9 @@ struct HttpApi::Impl {
       logger("http")->error("audit: {}", ok.error().message);
   }
 
-  bool isOperator(std::string_view token) const { return !token.empty() && constantTimeEquals(token, options.operatorToken); }
+  bool isOperator(std::string_view token) const {
+    return !token.empty() && constantTimeEquals(token, options.operatorToken);
+  }
 
   std::optional<HttpError> authorize(Access access, const HttpRequest& req, Caller& caller) {
     caller.actor = "public";
@@ -255,7 +270,8 @@ struct HttpApi::Impl {
     if (token.empty()) return HttpError{401, "unauthorized", "this needs a token: Authorization: Bearer <token>"};
     // Guessing is slowed for every token at once: a customer's is as good as a scan's data.
     if (const auto wait = wrongTokens.lockedFor(); wait.count() > 0)
-      return HttpError{429, "too_many_attempts", "too many wrong tokens: try again in " + std::to_string(wait.count()) + " s"};
+      return HttpError{429, "too_many_attempts",
+                       "too many wrong tokens: try again in " + std::to_string(wait.count()) + " s"};
     if (isOperator(token)) {
       caller.actor = "operator";
       return std::nullopt;
@@ -284,8 +300,10 @@ struct HttpApi::Impl {
     auto scan = link ? store.findScan(link->scanId) : Result<std::optional<ScanRecord>>(std::nullopt);
     if (!scan) return httpError(scan.error());
     if (!*scan)
-      return HttpError{404, "not_found", "This download link has ended. A link works for " + durationText(shares.lifetime()) +
-                                             ", and ends when the customer finishes, when the scan is deleted, or when the station restarts."};
+      return HttpError{
+          404, "not_found",
+          "This download link has ended. A link works for " + durationText(shares.lifetime()) +
+              ", and ends when the customer finishes, when the scan is deleted, or when the station restarts."};
     caller.scanId = (*scan)->id;
     caller.actor = "share-link";
     caller.linkEndsAtMs = link->expiresAtMs;
@@ -298,7 +316,9 @@ struct HttpApi::Impl {
     const nlohmann::json error = nlohmann::json::parse(response.body, nullptr, false);
     if (error.is_object() && error.contains("error") && error["error"].value("message", nlohmann::json()).is_string())
       message = error["error"]["message"].get<std::string>();
-    const char* title = response.status == 404 ? "This link has ended" : response.status == 409 ? "Your scan is not ready" : "Something went wrong";
+    const char* title = response.status == 404   ? "This link has ended"
+                        : response.status == 409 ? "Your scan is not ready"
+                                                 : "Something went wrong";
     const SharePageText page = shareProblemPage(title, message);
     response.setContent(page.html, "text/html; charset=utf-8");
     response.setHeader("Content-Security-Policy", page.contentSecurityPolicy);
@@ -318,8 +338,9 @@ struct HttpApi::Impl {
     auto scan = findScan(caller);
     if (!scan) return errorResponse(httpError(scan.error()));
     if (scan->state == ScanState::Ready) return *scan;
-    return errorResponse({409, "not_ready", "scan " + scan->id + " is " + std::string(toString(scan->state)) +
-                                                (scan->state == ScanState::Failed ? ": " + scan->failure : "")});
+    return errorResponse({409, "not_ready",
+                          "scan " + scan->id + " is " + std::string(toString(scan->state)) +
+                              (scan->state == ScanState::Failed ? ": " + scan->failure : "")});
   }
 
   HttpResponse sendScanFile(const Caller& caller, const fs::path& relative, const char* contentType) {
@@ -338,22 +359,24 @@ struct HttpApi::Impl {
     nlohmann::json heads = nlohmann::json::array();
     std::size_t connected = 0;
     for (const HeadInfo& head : station.heads) {
-      heads.push_back({{"id", head.id}, {"serial", head.serial}, {"connected", head.connected}, {"status", head.status}});
+      heads.push_back(
+          {{"id", head.id}, {"serial", head.serial}, {"connected", head.connected}, {"status", head.status}});
       connected += head.connected;
     }
     return jsonResponse(
-        200, {{"station", {{"state", station.current ? "busy" : "idle"}}},
-              {"rig",
-               {{"name", station.rigName},
-                {"backend", station.rigBackend.starts_with("sim:") ? "simulated" : "hardware"},
-                {"interlock_open", station.interlockOpen},
-                {"heads_connected", connected},
-                {"heads", heads},
-                {"groups", station.schedule}}},
-              {"store", {{"retention_seconds", station.retention.count()}}},
-              {"downloads", {{"share", options.downloads.enabled()}, {"link_seconds", shares.lifetime().count()}}},
-              {"current_scan", station.current ? scanToJson(*station.current) : nlohmann::json(nullptr)},
-              {"versions", {{"scanstation", SCANSTATION_VERSION}, {"api", "v1"}, {"recording_format", kRecordingVersion}}}});
+        200,
+        {{"station", {{"state", station.current ? "busy" : "idle"}}},
+         {"rig",
+          {{"name", station.rigName},
+           {"backend", station.rigBackend.starts_with("sim:") ? "simulated" : "hardware"},
+           {"interlock_open", station.interlockOpen},
+           {"heads_connected", connected},
+           {"heads", heads},
+           {"groups", station.schedule}}},
+         {"store", {{"retention_seconds", station.retention.count()}}},
+         {"downloads", {{"share", options.downloads.enabled()}, {"link_seconds", shares.lifetime().count()}}},
+         {"current_scan", station.current ? scanToJson(*station.current) : nlohmann::json(nullptr)},
+         {"versions", {{"scanstation", SCANSTATION_VERSION}, {"api", "v1"}, {"recording_format", kRecordingVersion}}}});
   }
 
   // Server-Sent Events of the bus that `belongs` passes, resuming after the client's Last-Event-ID;
@@ -376,7 +399,8 @@ struct HttpApi::Impl {
     HttpResponse response;
     response.setHeader("Content-Type", "text/event-stream");
     response.setHeader("Cache-Control", "no-store");
-    response.stream = [this, state, belongs = std::move(belongs), ends = std::move(ends)]() -> std::optional<std::string> {
+    response.stream = [this, state, belongs = std::move(belongs),
+                       ends = std::move(ends)]() -> std::optional<std::string> {
       if (!state->greeted) {
         // The stream is open from here: a client may wait for this before it acts.
         state->greeted = true;
@@ -403,7 +427,8 @@ struct HttpApi::Impl {
 
   // The station's own events only (the rig, busy or idle): the kiosk's screen before a scan is its.
   HttpResponse getStationEvents(const HttpRequest& req, const Caller&) {
-    return streamEvents(req, [](const StationEvent& e) { return e.scanId.empty(); }, [](const StationEvent&) { return false; });
+    return streamEvents(
+        req, [](const StationEvent& e) { return e.scanId.empty(); }, [](const StationEvent&) { return false; });
   }
 
   // One scan's events, for its customer's screen; it ends with the scan's deletion.
@@ -416,7 +441,8 @@ struct HttpApi::Impl {
 
   // Everything, for the staff's screen.
   HttpResponse getAllEvents(const HttpRequest& req, const Caller&) {
-    return streamEvents(req, [](const StationEvent&) { return true; }, [](const StationEvent&) { return false; });
+    return streamEvents(
+        req, [](const StationEvent&) { return true; }, [](const StationEvent&) { return false; });
   }
 
   HttpResponse postScan(const HttpRequest& req, const Caller&) {
@@ -428,7 +454,8 @@ struct HttpApi::Impl {
                             "until deleted or expired"});
     // What the customer agreed to: the text of that version, and the retention the screen showed.
     ScanRequest request;
-    request.consent = {body->consentVersion, scans.snapshot().retention.count(), unixMillisecondsNow(), body->fieldRecording};
+    request.consent = {body->consentVersion, scans.snapshot().retention.count(), unixMillisecondsNow(),
+                       body->fieldRecording};
     return startScan(request, "customer");
   }
 
@@ -467,7 +494,9 @@ struct HttpApi::Impl {
     return sendScanFile(caller, fs::path("body") / "measurements.json", "application/json");
   }
 
-  HttpResponse getBodyGlb(const HttpRequest&, const Caller& caller) { return sendScanFile(caller, "body.glb", "model/gltf-binary"); }
+  HttpResponse getBodyGlb(const HttpRequest&, const Caller& caller) {
+    return sendScanFile(caller, "body.glb", "model/gltf-binary");
+  }
 
   // The library; on a scan's body (?scan=ID, with that scan's token) or on an average figure.
   HttpResponse getGarmentLibrary(const HttpRequest& req, const Caller&) {
@@ -495,7 +524,9 @@ struct HttpApi::Impl {
     auto request = garmentRequestFromJson(req.body, GarmentBody::New);
     if (!request) return errorResponse(httpError(request.error()));
     if (request->pattern.empty() && !request->sketch)
-      return errorResponse({400, "bad_request", "pattern or strokes: one is required (a garment from the library, GET /api/v1/garments, or a sketch)"});
+      return errorResponse(
+          {400, "bad_request",
+           "pattern or strokes: one is required (a garment from the library, GET /api/v1/garments, or a sketch)"});
     auto made = garments.create(caller.scanId, *request);
     if (!made) return errorResponse(garmentError(made.error()));
     HttpResponse response = jsonResponse(201, garmentToJson(*made));
@@ -562,7 +593,8 @@ struct HttpApi::Impl {
   // A download link for the customer's phone: the screen shows it as a QR code.
   HttpResponse postShare(const HttpRequest&, const Caller& caller) {
     if (!options.downloads.enabled())
-      return errorResponse({409, "sharing_off", "download links are off on this station ([downloads] listen and public_url are not set)"});
+      return errorResponse({409, "sharing_off",
+                            "download links are off on this station ([downloads] listen and public_url are not set)"});
     auto scan = findReadyScan(caller);
     if (auto* refused = std::get_if<HttpResponse>(&scan)) return std::move(*refused);
     const ShareLink link = shares.issue(caller.scanId);
@@ -579,7 +611,9 @@ struct HttpApi::Impl {
   HttpResponse deleteShares(const HttpRequest&, const Caller& caller) {
     const std::size_t revoked = shares.revoke(caller.scanId);
     if (revoked > 0)
-      if (auto ok = store.audit({unixMillisecondsNow(), caller.actor, "share-links-revoked", caller.scanId, std::to_string(revoked)}); !ok)
+      if (auto ok = store.audit(
+              {unixMillisecondsNow(), caller.actor, "share-links-revoked", caller.scanId, std::to_string(revoked)});
+          !ok)
         logger("http")->error("audit: {}", ok.error().message);
     return jsonResponse(200, {{"revoked", revoked}});
   }
@@ -620,7 +654,11 @@ struct HttpApi::Impl {
     if (!entries) return errorResponse(httpError(entries.error()));
     nlohmann::json list = nlohmann::json::array();
     for (const AuditEntry& e : *entries)
-      list.push_back({{"at", rfc3339(e.atMs)}, {"actor", e.actor}, {"action", e.action}, {"scan", e.scanId}, {"detail", e.detail}});
+      list.push_back({{"at", rfc3339(e.atMs)},
+                      {"actor", e.actor},
+                      {"action", e.action},
+                      {"scan", e.scanId},
+                      {"detail", e.detail}});
     return jsonResponse(200, {{"entries", list}});
   }
 
@@ -643,8 +681,8 @@ struct HttpApi::Impl {
     kioskOptions.idleTimeoutSeconds = kKioskIdleSeconds;
     kioskOptions.connectionMemoryBytes = kKioskConnectionMemory;
     kioskOptions.maxBodyBytes = options.maxRequestBytes;
-    auto started = HttpServer::start(kioskOptions, [this](const HttpRequest& r) { return serve(Listener::Kiosk, r); },
-                                     refusal(Listener::Kiosk));
+    auto started = HttpServer::start(
+        kioskOptions, [this](const HttpRequest& r) { return serve(Listener::Kiosk, r); }, refusal(Listener::Kiosk));
     if (!started) return fail(started.error().context("server.listen"));
     kiosk = std::move(*started);
     kioskPort = kiosk->port();
@@ -661,8 +699,9 @@ struct HttpApi::Impl {
     linkOptions.connectionMemoryBytes = kDownloadsConnectionMemory;
     linkOptions.acceptsBodies = false;
     linkOptions.tls = options.tls;
-    auto links = HttpServer::start(linkOptions, [this](const HttpRequest& r) { return serve(Listener::Downloads, r); },
-                                   refusal(Listener::Downloads));
+    auto links = HttpServer::start(
+        linkOptions, [this](const HttpRequest& r) { return serve(Listener::Downloads, r); },
+        refusal(Listener::Downloads));
     if (!links) return fail(links.error().context("downloads.listen"));
     downloads = std::move(*links);
     return {};
@@ -682,8 +721,8 @@ HttpApi::HttpApi(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 HttpApi::~HttpApi() { stop(); }
 
-Result<std::unique_ptr<HttpApi>> HttpApi::start(const HttpOptions& options, ScanService& scans, GarmentService& garments,
-                                                Store& store, EventBus& events) {
+Result<std::unique_ptr<HttpApi>> HttpApi::start(const HttpOptions& options, ScanService& scans,
+                                                GarmentService& garments, Store& store, EventBus& events) {
   auto files = StaticFiles::scan(options.uiFolder);
   if (!files) return fail(files.error());
   auto impl = std::make_unique<Impl>(options, scans, garments, store, events, std::move(*files));
@@ -698,7 +737,9 @@ std::optional<int> HttpApi::downloadsPort() const {
   return impl_->downloads->port();
 }
 
-bool HttpApi::answers(std::chrono::milliseconds timeout) const { return impl_->kiosk && impl_->kiosk->answers("/api/v1/status", timeout); }
+bool HttpApi::answers(std::chrono::milliseconds timeout) const {
+  return impl_->kiosk && impl_->kiosk->answers("/api/v1/status", timeout);
+}
 
 void HttpApi::stop() {
   if (!impl_) return;

@@ -4,8 +4,8 @@
 #include <microhttpd.h>
 #include <netinet/in.h>
 #include <poll.h>
-#include <sys/socket.h>
 #include <spdlog/spdlog.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,8 +25,8 @@ constexpr unsigned kListenBacklog = 256;
 constexpr std::size_t kStreamBlockBytes = 4096;
 // Headers that must not come twice: which of the two counts differs between a proxy and us
 // (request smuggling, a second Host to get past the host check).
-constexpr std::string_view kSingleHeaders[] = {"host", "authorization", "content-length", "content-type", "origin",
-                                               "transfer-encoding", "content-encoding"};
+constexpr std::string_view kSingleHeaders[] = {"host",   "authorization",     "content-length",  "content-type",
+                                               "origin", "transfer-encoding", "content-encoding"};
 
 std::string lowerCase(std::string_view text) {
   std::string out(text);
@@ -50,15 +50,18 @@ struct PendingRequest {
   bool duplicateHeader = false;
 };
 
-MHD_Result collectHeader(void* cls, MHD_ValueKind, const char* key, size_t keySize, const char* value, size_t valueSize) {
+MHD_Result collectHeader(void* cls, MHD_ValueKind, const char* key, size_t keySize, const char* value,
+                         size_t valueSize) {
   auto& pending = *static_cast<PendingRequest*>(cls);
   const std::string name = lowerCase(std::string_view(key, keySize));
-  const auto [at, inserted] = pending.request.headers.try_emplace(name, value ? std::string(value, valueSize) : std::string());
+  const auto [at, inserted] =
+      pending.request.headers.try_emplace(name, value ? std::string(value, valueSize) : std::string());
   if (!inserted && std::ranges::find(kSingleHeaders, name) != std::end(kSingleHeaders)) pending.duplicateHeader = true;
   return MHD_YES;
 }
 
-MHD_Result collectArgument(void* cls, MHD_ValueKind, const char* key, size_t keySize, const char* value, size_t valueSize) {
+MHD_Result collectArgument(void* cls, MHD_ValueKind, const char* key, size_t keySize, const char* value,
+                           size_t valueSize) {
   auto& query = *static_cast<std::map<std::string, std::string>*>(cls);
   query.try_emplace(std::string(key, keySize), value ? std::string(value, valueSize) : std::string());
   return MHD_YES;
@@ -103,12 +106,14 @@ MHD_Response* makeResponse(HttpResponse& response) {
   }
   if (response.stream) {
     auto* source = new StreamSource{std::move(response.stream), {}, 0};
-    MHD_Response* made = MHD_create_response_from_callback(MHD_SIZE_UNKNOWN, kStreamBlockBytes, readStream, source, freeStream);
+    MHD_Response* made =
+        MHD_create_response_from_callback(MHD_SIZE_UNKNOWN, kStreamBlockBytes, readStream, source, freeStream);
     if (made == nullptr) delete source;
     return made;
   }
   auto* body = new std::string(std::move(response.body));
-  MHD_Response* made = MHD_create_response_from_buffer_with_free_callback_cls(body->size(), body->data(), freeBody, body);
+  MHD_Response* made =
+      MHD_create_response_from_buffer_with_free_callback_cls(body->size(), body->data(), freeBody, body);
   if (made == nullptr) delete body;
   return made;
 }
@@ -151,13 +156,16 @@ struct HttpServer::Impl {
   // What the listener refuses before reading a body; nothing when the request may go on.
   std::optional<HttpResponse> refuseEarly(const PendingRequest& pending) const {
     const HttpRequest& request = pending.request;
-    if (pending.duplicateHeader) return refusal(400, "bad_request", "a header that may come once came twice (Host, Authorization, Content-*, Origin)");
+    if (pending.duplicateHeader)
+      return refusal(400, "bad_request",
+                     "a header that may come once came twice (Host, Authorization, Content-*, Origin)");
     const bool hasBody = request.headers.contains("content-length") || request.headers.contains("transfer-encoding");
     const bool safeMethod = request.method == "GET" || request.method == "HEAD";
     if (!options.acceptsBodies && !safeMethod)
       return refusal(405, "method_not_allowed", "this listener answers GET only (download links)");
     if (request.headers.contains("content-encoding"))
-      return refusal(415, "encoding_not_accepted", "request bodies are taken as they are: no Content-Encoding (gzip, br, ...)");
+      return refusal(415, "encoding_not_accepted",
+                     "request bodies are taken as they are: no Content-Encoding (gzip, br, ...)");
     if (request.headers.contains("transfer-encoding"))
       return refusal(411, "length_required", "a request body needs a Content-Length (chunked uploads are not taken)");
     if (!hasBody) return std::nullopt;
@@ -168,7 +176,8 @@ struct HttpServer::Impl {
       return refusal(400, "bad_request", "Content-Length: not a number of bytes");
     const std::size_t limit = options.acceptsBodies ? options.maxBodyBytes : 0;
     if (bytes > limit)
-      return refusal(413, "payload_too_large", "the request's body is over this station's limit of " + std::to_string(limit) + " bytes");
+      return refusal(413, "payload_too_large",
+                     "the request's body is over this station's limit of " + std::to_string(limit) + " bytes");
     return std::nullopt;
   }
 
@@ -195,8 +204,8 @@ struct HttpServer::Impl {
     return queued;
   }
 
-  MHD_Result onRequest(MHD_Connection* connection, const char* url, const char* method, const char* upload, size_t* uploadSize,
-                       void** state) {
+  MHD_Result onRequest(MHD_Connection* connection, const char* url, const char* method, const char* upload,
+                       size_t* uploadSize, void** state) {
     if (*state == nullptr) {
       auto pending = std::make_unique<PendingRequest>();
       HttpRequest& request = pending->request;
@@ -208,7 +217,7 @@ struct HttpServer::Impl {
       if (const MHD_ConnectionInfo* info = MHD_get_connection_info(connection, MHD_CONNECTION_INFO_CLIENT_ADDRESS))
         request.remoteAddress = addressText(info->client_addr);
       auto refused = refuseEarly(*pending);
-      *state = pending.release();  // freed when the request completes
+      *state = pending.release();                                  // freed when the request completes
       if (refused) return queue(connection, std::move(*refused));  // the body, if any, is never read
       return MHD_YES;
     }
@@ -271,7 +280,8 @@ HttpServer::HttpServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 HttpServer::~HttpServer() { stop(); }
 
-Result<std::unique_ptr<HttpServer>> HttpServer::start(ListenerOptions options, HttpHandler handler, HttpRefusal refusal) {
+Result<std::unique_ptr<HttpServer>> HttpServer::start(ListenerOptions options, HttpHandler handler,
+                                                      HttpRefusal refusal) {
   auto address = socketAddress(options.address);
   if (!address) return fail(address.error().context(options.name));
   if (options.tls && MHD_is_feature_supported(MHD_FEATURE_TLS) != MHD_YES)
@@ -331,14 +341,19 @@ bool HttpServer::answers(const std::string& path, std::chrono::milliseconds time
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   // Waits for the socket to be ready for `events` until the deadline.
   auto ready = [&](short events) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     pollfd p{fd, events, 0};
     return left.count() > 0 && ::poll(&p, 1, int(left.count())) == 1 && (p.revents & events);
   };
   const socklen_t length = socketAt->second ? sizeof(sockaddr_in6) : sizeof(sockaddr_in);
-  bool ok = ::connect(fd, reinterpret_cast<const sockaddr*>(&socketAt->first), length) == 0 || (errno == EINPROGRESS && ready(POLLOUT));
-  const std::string host = address.host.find(':') != std::string::npos && !address.host.starts_with('[') ? "[" + address.host + "]" : address.host;
-  const std::string request = "GET " + path + " HTTP/1.1\r\nHost: " + host + ":" + std::to_string(address.port) + "\r\nConnection: close\r\n\r\n";
+  bool ok = ::connect(fd, reinterpret_cast<const sockaddr*>(&socketAt->first), length) == 0 ||
+            (errno == EINPROGRESS && ready(POLLOUT));
+  const std::string host = address.host.find(':') != std::string::npos && !address.host.starts_with('[')
+                               ? "[" + address.host + "]"
+                               : address.host;
+  const std::string request = "GET " + path + " HTTP/1.1\r\nHost: " + host + ":" + std::to_string(address.port) +
+                              "\r\nConnection: close\r\n\r\n";
   ok = ok && ::send(fd, request.data(), request.size(), MSG_NOSIGNAL) == ssize_t(request.size());
   std::string reply;
   char buffer[64];

@@ -18,7 +18,8 @@ bool matchRoutePath(std::string_view pattern, std::string_view path, std::vector
       continue;
     }
     const std::string_view prefix = want.substr(0, open), suffix = want.substr(close + 1);
-    if (have.size() <= prefix.size() + suffix.size() || !have.starts_with(prefix) || !have.ends_with(suffix)) return false;
+    if (have.size() <= prefix.size() + suffix.size() || !have.starts_with(prefix) || !have.ends_with(suffix))
+      return false;
     const std::string_view value = have.substr(prefix.size(), have.size() - prefix.size() - suffix.size());
     if (value.find('.') != std::string_view::npos) return false;
     captures.emplace_back(value);

@@ -29,9 +29,11 @@ bool isFault(RigEventKind kind) {
 // What a customer's request must say of their consent for it to be kept.
 Status checkConsent(const Consent& consent) {
   if (consent.version.empty())
-    return fail(ErrorCode::InvalidInput, "consent_version: missing: the version of the consent text the customer agreed to");
+    return fail(ErrorCode::InvalidInput,
+                "consent_version: missing: the version of the consent text the customer agreed to");
   if (consent.retentionSeconds <= 0)
-    return fail(ErrorCode::InvalidInput, "consent retention: missing: how long the customer was told their data is kept");
+    return fail(ErrorCode::InvalidInput,
+                "consent retention: missing: how long the customer was told their data is kept");
   if (consent.atMs <= 0) return fail(ErrorCode::InvalidInput, "consent time: missing: when the customer agreed");
   return {};
 }
@@ -86,8 +88,9 @@ Result<StartedScan> ScanService::start(const ScanRequest& request, const std::st
   if (request.kind == ScanKind::Customer) {
     if (Status s = checkConsent(request.consent); !s) return fail(s.error());
     if (request.keepFrames)
-      return fail(ErrorCode::InvalidInput, "keep_frames: only an operator's test scan keeps its frames on request; a customer's "
-                                           "are kept only with the field-recording consent");
+      return fail(ErrorCode::InvalidInput,
+                  "keep_frames: only an operator's test scan keeps its frames on request; a customer's "
+                  "are kept only with the field-recording consent");
     started.scan.consent = request.consent;
   } else {
     started.scan.consent = {std::string(kOperatorTestConsent), 0, started.scan.createdAtMs, false};
@@ -96,8 +99,8 @@ Result<StartedScan> ScanService::start(const ScanRequest& request, const std::st
   std::lock_guard lock(mutex_);
   if (stopping_) return fail(ErrorCode::InvalidState, "the daemon is stopping and takes no new scans");
   if (current_)
-    return fail(ErrorCode::InvalidState, "scan " + current_->id + " is " + std::string(toString(current_->state)) +
-                                             ": one scan at a time");
+    return fail(ErrorCode::InvalidState,
+                "scan " + current_->id + " is " + std::string(toString(current_->state)) + ": one scan at a time");
   std::optional<std::string> digest;
   if (request.kind == ScanKind::Customer) {
     started.token = randomHex(kTokenBytes);
@@ -182,7 +185,7 @@ Result<Removal> ScanService::removeExpired() {
 
 StationSnapshot ScanService::snapshot() const {
   std::lock_guard lock(mutex_);
-  return {rig_->definition().name, options_.rigBackend, rig_->interlockOpen(), heads_, current_,
+  return {rig_->definition().name,     options_.rigBackend, rig_->interlockOpen(), heads_, current_,
           rig_->definition().schedule, options_.retention};
 }
 
@@ -255,7 +258,8 @@ void ScanService::runScan(ScanRecord scan) {
     logger("daemon")->info("scan {} ready", scan.id);
   } else {
     // A failed scan keeps no artefacts: only its row, with the reason, and its token remain.
-    if (auto ok = store_.removeScanFiles(scan.id); !ok) logger("daemon")->error("scan {}: {}", scan.id, ok.error().message);
+    if (auto ok = store_.removeScanFiles(scan.id); !ok)
+      logger("daemon")->error("scan {}: {}", scan.id, ok.error().message);
     scan.failure = scan.stage.empty() ? outcome.error().message : scan.stage + ": " + outcome.error().message;
     scan.state = ScanState::Failed;
     logger("daemon")->warn("scan {} failed: {}", scan.id, scan.failure);
@@ -329,8 +333,9 @@ Status ScanService::keepFramesIfAsked(const ScanRecord& scan, const std::filesys
   }
   // Audited before they are kept: frames that are kept are never kept unaudited.
   const bool test = scan.kind == ScanKind::Test;
-  if (auto ok = store_.audit({unixMillisecondsNow(), test ? "operator" : "customer", "frames-kept", scan.id,
-                              test ? "asked for this test scan" : "field-recording consent, on a station that keeps field recordings"});
+  if (auto ok = store_.audit(
+          {unixMillisecondsNow(), test ? "operator" : "customer", "frames-kept", scan.id,
+           test ? "asked for this test scan" : "field-recording consent, on a station that keeps field recordings"});
       !ok)
     return ok;
   return store_.moveIntoScan(scan.id, recording, "recording");
@@ -346,7 +351,9 @@ void ScanService::onRigEvent(const RigEvent& event) {
         head.status = event.message.empty() ? std::string(toString(event.kind)) : event.message;
       }
   }
-  events_.publish("rig", {{"kind", toString(event.kind)}, {"head", event.headId}, {"message", event.message},
+  events_.publish("rig", {{"kind", toString(event.kind)},
+                          {"head", event.headId},
+                          {"message", event.message},
                           {"fault", isFault(event.kind)}});
   logger("rig")->log(isFault(event.kind) ? spdlog::level::warn : spdlog::level::info, "{}{}{}", toString(event.kind),
                      event.headId.empty() ? "" : " " + event.headId, event.message.empty() ? "" : ": " + event.message);

@@ -87,7 +87,8 @@ Status checkScanId(std::string_view scanId, std::string_view what) {
 
 Result<SecretKey> wrappingKey(const SecretKey& station) {
   return SecretKey::filledBy([&](std::span<std::byte, SecretKey::kSize> out) -> Status {
-    if (crypto_kdf_derive_from_key(uc(out.data()), out.size(), kWrappingSubkeyId, kKdfContext, uc(station.bytes().data())) != 0)
+    if (crypto_kdf_derive_from_key(uc(out.data()), out.size(), kWrappingSubkeyId, kKdfContext,
+                                   uc(station.bytes().data())) != 0)
       return fail(ErrorCode::InvalidState, "cannot derive the wrapping key from the station key (crypto_kdf)");
     return {};
   });
@@ -150,9 +151,7 @@ SecretKey& SecretKey::operator=(SecretKey&& other) noexcept {
 
 SecretKey::~SecretKey() { sodium_free(bytes_); }  // wipes, then unmaps; null is a no-op
 
-bool SecretKey::operator==(const SecretKey& other) const {
-  return sodium_memcmp(bytes_, other.bytes_, kSize) == 0;
-}
+bool SecretKey::operator==(const SecretKey& other) const { return sodium_memcmp(bytes_, other.bytes_, kSize) == 0; }
 
 // ---- wrapped scan keys ----
 
@@ -180,8 +179,8 @@ Result<SecretKey> unwrapScanKey(const SecretKey& station, std::span<const std::b
     return fail(ErrorCode::Unsupported, label + ": version " + std::to_string(int(wrapped[0])) +
                                             "; this build reads version " + std::to_string(int(kWrapVersion)));
   if (wrapped.size() != kWrappedBytes)
-    return fail(ErrorCode::Corrupt, label + ": " + std::to_string(wrapped.size()) + " bytes; a version 1 wrapped key is " +
-                                        std::to_string(kWrappedBytes));
+    return fail(ErrorCode::Corrupt, label + ": " + std::to_string(wrapped.size()) +
+                                        " bytes; a version 1 wrapped key is " + std::to_string(kWrappedBytes));
   auto wrapping = wrappingKey(station);
   if (!wrapping) return fail(wrapping.error().context(label));
   const std::byte* nonce = wrapped.data() + 1;
@@ -190,10 +189,12 @@ Result<SecretKey> unwrapScanKey(const SecretKey& station, std::span<const std::b
   const std::string ad = wrapAssociatedData(scanId);
   return SecretKey::filledBy([&](std::span<std::byte, SecretKey::kSize> out) -> Status {
     unsigned long long opened = 0;
-    if (crypto_aead_xchacha20poly1305_ietf_decrypt(uc(out.data()), &opened, nullptr, uc(sealed), sealedBytes, uc(ad.data()),
-                                                   ad.size(), uc(nonce), uc(wrapping->bytes().data())) != 0)
-      return fail(ErrorCode::Corrupt, label + ": does not open: sealed by another station key, moved from another scan's "
-                                              "row, or altered");
+    if (crypto_aead_xchacha20poly1305_ietf_decrypt(uc(out.data()), &opened, nullptr, uc(sealed), sealedBytes,
+                                                   uc(ad.data()), ad.size(), uc(nonce),
+                                                   uc(wrapping->bytes().data())) != 0)
+      return fail(ErrorCode::Corrupt, label +
+                                          ": does not open: sealed by another station key, moved from another scan's "
+                                          "row, or altered");
     return {};
   });
 }
@@ -236,7 +237,8 @@ struct SealWriter::Stream {
     storeLength(sealed.data() + at, plain.size() + kChunkOverhead);
     unsigned long long written = 0;
     if (crypto_secretstream_xchacha20poly1305_push(state.get(), uc(sealed.data() + at + kLengthBytes), &written,
-                                                   uc(plain.data()), plain.size(), uc(ad.data()), ad.size(), tag) != 0) {
+                                                   uc(plain.data()), plain.size(), uc(ad.data()), ad.size(),
+                                                   tag) != 0) {
       done = true;
       return fail(ErrorCode::InvalidState, "sealing " + context + ": libsodium refused a chunk");
     }
@@ -290,8 +292,8 @@ Status SealWriter::append(std::span<const std::byte> plain) {
 
 Result<std::vector<std::byte>> SealWriter::finish() {
   if (!stream_ || stream_->done)
-    return fail(ErrorCode::InvalidState, "sealing " + (stream_ ? stream_->context : std::string("a file")) +
-                                             ": finished twice");
+    return fail(ErrorCode::InvalidState,
+                "sealing " + (stream_ ? stream_->context : std::string("a file")) + ": finished twice");
   Stream& s = *stream_;
   if (auto ok = s.push(std::span(s.pending.bytes).first(s.pendingSize), kTagFinal); !ok) return fail(ok.error());
   s.done = true;
@@ -313,14 +315,16 @@ Status openStream(const SecretKey& key, std::string_view context, std::span<cons
   if (begins.size() < kMagic.size() || !kMagic.starts_with(begins.substr(0, kMagic.size() - 1)))
     return corrupt("not a sealed file (it does not begin with " + std::string(kMagic) + ")");
   if (begins != kMagic)
-    return fail(ErrorCode::Unsupported, where + ": format version byte " + std::to_string(int(sealed[kMagic.size() - 1])) +
-                                            "; this build reads " + std::string(kMagic));
+    return fail(ErrorCode::Unsupported, where + ": format version byte " +
+                                            std::to_string(int(sealed[kMagic.size() - 1])) + "; this build reads " +
+                                            std::string(kMagic));
   if (sealed.size() < kFileHeaderBytes)
     return corrupt("cut short inside its header (" + std::to_string(sealed.size()) + " of " +
                    std::to_string(kFileHeaderBytes) + " bytes)");
   auto state = lockedStreamState();
   if (!state) return fail(state.error().context(where));
-  if (crypto_secretstream_xchacha20poly1305_init_pull(state->get(), uc(sealed.data() + kMagic.size()), uc(key.bytes().data())) != 0)
+  if (crypto_secretstream_xchacha20poly1305_init_pull(state->get(), uc(sealed.data() + kMagic.size()),
+                                                      uc(key.bytes().data())) != 0)
     return corrupt("its stream header is invalid");
 
   const std::string ad = fileAssociatedData(context);
@@ -330,13 +334,14 @@ Status openStream(const SecretKey& key, std::string_view context, std::span<cons
     const std::string chunk = chunkLabel(index, offset);
     const std::size_t left = sealed.size() - offset;
     if (left == 0)
-      return corrupt(index == 0 ? std::string("cut short: no chunk after its header")
-                                : "cut short: it ends after chunk " + std::to_string(index - 1) + ", without the final chunk");
+      return corrupt(index == 0
+                         ? std::string("cut short: no chunk after its header")
+                         : "cut short: it ends after chunk " + std::to_string(index - 1) + ", without the final chunk");
     if (left < kLengthBytes) return corrupt("cut short inside the length of " + chunk);
     const std::size_t length = loadLength(sealed.data() + offset);
     if (length < kChunkOverhead || length > kMaxMessageBytes)
-      return corrupt(chunk + " declares " + std::to_string(length) + " bytes; a chunk is " + std::to_string(kChunkOverhead) +
-                     " to " + std::to_string(kMaxMessageBytes));
+      return corrupt(chunk + " declares " + std::to_string(length) + " bytes; a chunk is " +
+                     std::to_string(kChunkOverhead) + " to " + std::to_string(kMaxMessageBytes));
     if (left - kLengthBytes < length)
       return corrupt("cut short inside " + chunk + " (" + std::to_string(left - kLengthBytes) + " of its " +
                      std::to_string(length) + " bytes)");
@@ -347,11 +352,12 @@ Status openStream(const SecretKey& key, std::string_view context, std::span<cons
                                                    ad.size()) != 0)
       return corrupt(chunkRefusal(index, chunk));
     if (tag != kTagMessage && tag != kTagFinal)
-      return corrupt(chunk + " has tag " + std::to_string(int(tag)) + "; a sealed file has only message and final chunks");
+      return corrupt(chunk + " has tag " + std::to_string(int(tag)) +
+                     "; a sealed file has only message and final chunks");
     offset += kLengthBytes + length;
     if (const std::size_t after = sealed.size() - offset; tag == kTagFinal && after != 0)
-      return corrupt(chunk + " is the final chunk, but " + (after == 1 ? "1 byte follows" : std::to_string(after) + " bytes follow") +
-                     " it");
+      return corrupt(chunk + " is the final chunk, but " +
+                     (after == 1 ? "1 byte follows" : std::to_string(after) + " bytes follow") + " it");
     if (auto ok = consume(std::span(plain.bytes).first(std::size_t(opened))); !ok) return ok;
     if (tag == kTagFinal) return {};
   }
@@ -393,7 +399,8 @@ Result<std::vector<std::byte>> openFile(const fs::path& path, const SecretKey& k
   return plain;
 }
 
-Status openFileStream(const fs::path& path, const SecretKey& key, std::string_view context, const PlainConsumer& consume) {
+Status openFileStream(const fs::path& path, const SecretKey& key, std::string_view context,
+                      const PlainConsumer& consume) {
   auto sealed = readFile(path);
   if (!sealed) return fail(sealed.error());
   if (auto ok = openStream(key, context, std::as_bytes(std::span(*sealed)), consume); !ok)

@@ -18,14 +18,17 @@ SharePageText page(const std::string& title, const std::string& body) {
   // No script at all; the one style by its hash; links to this link's own files only.
   static const std::string policy = "default-src 'none'; style-src " + cspHashSource(kStyle) +
                                     "; img-src 'self'; frame-ancestors 'none'; base-uri 'none'; form-action 'none'";
-  return {"<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-          "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
-          "<title>" + escapeHtml(title) + "</title><style>" + std::string(kStyle) +
-              "</style></head><body><h1>" + escapeHtml(title) + "</h1>\n" + body + "</body></html>\n",
-          policy};
+  return {
+      "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+      "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
+      "<title>" +
+          escapeHtml(title) + "</title><style>" + std::string(kStyle) + "</style></head><body><h1>" +
+          escapeHtml(title) + "</h1>\n" + body + "</body></html>\n",
+      policy};
 }
 
-std::string fileLink(const std::string& base, const std::string& file, const std::string& what, const std::string& detail) {
+std::string fileLink(const std::string& base, const std::string& file, const std::string& what,
+                     const std::string& detail) {
   return "<a class=\"file\" href=\"" + escapeHtml(base + "/" + file) + "\" download=\"" + escapeHtml(file) + "\">" +
          escapeHtml(what) + "<small>" + escapeHtml(file + " · " + detail) + "</small></a>\n";
 }
@@ -37,12 +40,23 @@ std::string escapeHtml(const std::string& text) {
   out.reserve(text.size());
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;

@@ -18,8 +18,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct Root {
-  std::string_view folder;                      // relative to the UI folder
-  std::vector<std::string_view> extensions;     // the kinds of file served from it
+  std::string_view folder;                   // relative to the UI folder
+  std::vector<std::string_view> extensions;  // the kinds of file served from it
 };
 
 // What the pages load. node_modules holds far more (package files, sources, tests): only these.
@@ -66,7 +66,8 @@ int openWithoutLinks(const fs::path& folder, const fs::path& relative) {
   const std::vector<fs::path> parts(relative.begin(), relative.end());
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const bool last = i + 1 == parts.size();
-    const int next = ::openat(directory, parts[i].c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | (last ? 0 : O_DIRECTORY));
+    const int next =
+        ::openat(directory, parts[i].c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | (last ? 0 : O_DIRECTORY));
     ::close(directory);
     if (next < 0) return -1;
     directory = next;
@@ -86,7 +87,8 @@ Result<StaticFiles> StaticFiles::scan(const fs::path& uiFolder) {
     if (!html) return fail(html.error());
     files["/" + std::string(page)] = {fs::path(page), contentTypeOf(file), pagePolicy(*html)};
   }
-  if (!files.contains("/index.html")) return fail(ErrorCode::NotFound, "server.ui: " + uiFolder.string() + ": no index.html");
+  if (!files.contains("/index.html"))
+    return fail(ErrorCode::NotFound, "server.ui: " + uiFolder.string() + ": no index.html");
   files["/"] = files["/index.html"];
   if (files.contains("/staff.html")) files["/staff"] = files["/staff.html"];
   for (const Root& root : kRoots) {
@@ -94,7 +96,8 @@ Result<StaticFiles> StaticFiles::scan(const fs::path& uiFolder) {
     const fs::path folder = uiFolder / root.folder;
     if (fs::is_symlink(folder, ec) || !fs::is_directory(folder, ec)) continue;
     // The iterator does not descend into linked folders; linked files are skipped below.
-    for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator();
+         it.increment(ec)) {
       if (it->is_symlink(ec) || !it->is_regular_file(ec)) continue;
       const std::string extension = it->path().extension().string();
       if (std::ranges::find(root.extensions, extension) == root.extensions.end()) continue;
@@ -111,7 +114,7 @@ std::optional<HttpResponse> StaticFiles::open(const std::string& urlPath) const 
   if (found == files_.end()) return std::nullopt;
   const int fd = openWithoutLinks(folder_, found->second.relative);
   if (fd < 0) return std::nullopt;
-  struct stat info{};
+  struct stat info {};
   if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode)) {
     ::close(fd);
     return std::nullopt;
@@ -122,7 +125,8 @@ std::optional<HttpResponse> StaticFiles::open(const std::string& urlPath) const 
   response.setHeader("Content-Type", found->second.contentType);
   // Not personal: the browser may keep them, asking each time whether they changed.
   response.setHeader("Cache-Control", "no-cache");
-  if (!found->second.contentSecurityPolicy.empty()) response.setHeader("Content-Security-Policy", found->second.contentSecurityPolicy);
+  if (!found->second.contentSecurityPolicy.empty())
+    response.setHeader("Content-Security-Policy", found->second.contentSecurityPolicy);
   return response;
 }
 

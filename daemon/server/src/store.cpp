@@ -119,7 +119,8 @@ class Statement {
   }
   std::string text(int column) const {
     const auto* p = sqlite3_column_text(statement_, column);
-    return p ? std::string(reinterpret_cast<const char*>(p), std::size_t(sqlite3_column_bytes(statement_, column))) : "";
+    return p ? std::string(reinterpret_cast<const char*>(p), std::size_t(sqlite3_column_bytes(statement_, column)))
+             : "";
   }
   std::int64_t integer(int column) const { return sqlite3_column_int64(statement_, column); }
   double real(int column) const { return sqlite3_column_double(statement_, column); }
@@ -147,7 +148,8 @@ Statement& bindProgress(Statement& statement, int first, const ScanRecord& scan)
 }
 
 constexpr const char* kScanColumns =
-    "id, kind, state, stage, progress, failure, created_at_ms, updated_at_ms, consent_version, consent_retention_seconds, "
+    "id, kind, state, stage, progress, failure, created_at_ms, updated_at_ms, consent_version, "
+    "consent_retention_seconds, "
     "consent_at_ms, field_recording_consent, keep_frames";
 
 Result<ScanRecord> scanFromRow(const Statement& row) {
@@ -170,10 +172,12 @@ Result<ScanRecord> scanFromRow(const Statement& row) {
   return scan;
 }
 
-constexpr const char* kGarmentColumns = "id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms, sketch, colour";
+constexpr const char* kGarmentColumns =
+    "id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms, sketch, colour";
 
 GarmentRow garmentFromRow(const Statement& row) {
-  return {row.text(0), row.text(1), row.text(2), row.text(3), row.text(4), row.integer(5), row.integer(6), row.integer(7), row.text(8), row.text(9)};
+  return {row.text(0),    row.text(1),    row.text(2),    row.text(3), row.text(4),
+          row.integer(5), row.integer(6), row.integer(7), row.text(8), row.text(9)};
 }
 
 // Staging folders (".NAME.partial-..."), folders being deleted (".deleting-...") and temp
@@ -202,7 +206,7 @@ std::size_t removeEverythingIn(const fs::path& folder) {
 // Takes away whatever others may do with `path` beyond `mode` (an existing data folder of 0755,
 // a database made before its modes were set); returns the mode it had when it was looser.
 Result<std::optional<mode_t>> tighten(const fs::path& path, mode_t mode) {
-  struct stat info{};
+  struct stat info {};
   if (::stat(path.c_str(), &info) != 0) {
     if (errno == ENOENT) return std::optional<mode_t>();
     return fail(ErrorCode::Io, path.string() + ": cannot read its mode: " + std::strerror(errno));
@@ -210,7 +214,8 @@ Result<std::optional<mode_t>> tighten(const fs::path& path, mode_t mode) {
   const mode_t had = info.st_mode & 07777;
   if ((had & ~mode) == 0) return std::optional<mode_t>();
   if (::chmod(path.c_str(), had & mode) != 0)
-    return fail(ErrorCode::Io, path.string() + ": cannot make private (mode " + fmt::format("{:o}", had) + "): " + std::strerror(errno));
+    return fail(ErrorCode::Io, path.string() + ": cannot make private (mode " + fmt::format("{:o}", had) +
+                                   "): " + std::strerror(errno));
   return std::optional<mode_t>(had);
 }
 
@@ -221,7 +226,8 @@ Status makeDataFolderPrivate(const fs::path& dataFolder) {
   auto folder = tighten(dataFolder, 0700);
   if (!folder) return fail(folder.error());
   if (*folder)
-    logger("store")->warn("{}: the data folder was open to others (mode {:o}); now 0700", dataFolder.string(), **folder);
+    logger("store")->warn("{}: the data folder was open to others (mode {:o}); now 0700", dataFolder.string(),
+                          **folder);
   const fs::path database = dataFolder / "scans.db";
   const int fd = ::open(database.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
   if (fd < 0) return fail(ErrorCode::Io, database.string() + ": cannot create: " + std::strerror(errno));
@@ -229,7 +235,8 @@ Status makeDataFolderPrivate(const fs::path& dataFolder) {
   for (const char* name : {"scans.db", "scans.db-wal", "scans.db-shm"}) {
     auto file = tighten(dataFolder / name, 0600);
     if (!file) return fail(file.error());
-    if (*file) logger("store")->warn("{}: was open to others (mode {:o}); now 0600", (dataFolder / name).string(), **file);
+    if (*file)
+      logger("store")->warn("{}: was open to others (mode {:o}); now 0600", (dataFolder / name).string(), **file);
   }
   return {};
 }
@@ -261,25 +268,28 @@ bool isSealed(const fs::path& file) {
 
 // The work folder holds scans in plain: only RAM may hold it, and only the daemon's user.
 Status checkWorkFolder(const fs::path& folder) {
-  struct statfs filesystem{};
-  struct stat info{};
+  struct statfs filesystem {};
+  struct stat info {};
   if (::statfs(folder.c_str(), &filesystem) != 0 || ::stat(folder.c_str(), &info) != 0)
     return fail(ErrorCode::Io, folder.string() + ": the work folder cannot be checked: " + std::strerror(errno));
   if (filesystem.f_type != TMPFS_MAGIC && filesystem.f_type != RAMFS_MAGIC)
-    return fail(ErrorCode::InvalidInput,
-                folder.string() + ": the work folder is not on tmpfs or ramfs (file system type " +
-                    fmt::format("{:#x}", static_cast<unsigned long>(filesystem.f_type)) +
-                    "), but it holds scans in plain, which must never reach a disk: set [store] work to a folder on tmpfs "
-                    "(e.g. under /dev/shm), or run under systemd (RuntimeDirectory=)");
+    return fail(
+        ErrorCode::InvalidInput,
+        folder.string() + ": the work folder is not on tmpfs or ramfs (file system type " +
+            fmt::format("{:#x}", static_cast<unsigned long>(filesystem.f_type)) +
+            "), but it holds scans in plain, which must never reach a disk: set [store] work to a folder on tmpfs "
+            "(e.g. under /dev/shm), or run under systemd (RuntimeDirectory=)");
   if (info.st_uid != ::geteuid())
-    return fail(ErrorCode::InvalidInput, folder.string() + ": the work folder belongs to user " + std::to_string(info.st_uid) +
-                                             ", not to the daemon's (" + std::to_string(::geteuid()) + "): remove it or choose another");
+    return fail(ErrorCode::InvalidInput, folder.string() + ": the work folder belongs to user " +
+                                             std::to_string(info.st_uid) + ", not to the daemon's (" +
+                                             std::to_string(::geteuid()) + "): remove it or choose another");
   return {};
 }
 
 // This store's own folder below the work root (the root may be shared: /dev/shm), private and in RAM.
 Result<fs::path> prepareWorkFolder(const fs::path& root, const fs::path& dataFolder) {
-  const fs::path folder = root / ("store-" + tokenDigest(fs::absolute(dataFolder).lexically_normal().string()).substr(0, 16));
+  const fs::path folder =
+      root / ("store-" + tokenDigest(fs::absolute(dataFolder).lexically_normal().string()).substr(0, 16));
   if (Status s = createPrivateDirectories(folder); !s) return fail(s.error().context("[store] work"));
   if (auto tightened = tighten(folder, 0700); !tightened) return fail(tightened.error());
   if (Status s = checkWorkFolder(folder); !s) return fail(s.error());
@@ -403,7 +413,8 @@ Result<std::unique_ptr<Store>> Store::open(const fs::path& dataFolder, StoreOpti
     auto on = secure.step();
     if (!on) return fail(on.error());
     if (!*on || secure.integer(0) != 1)
-      return fail(ErrorCode::Unsupported, file.string() + ": this SQLite does not overwrite deleted content (PRAGMA secure_delete)");
+      return fail(ErrorCode::Unsupported,
+                  file.string() + ": this SQLite does not overwrite deleted content (PRAGMA secure_delete)");
   }
   std::int64_t found = 0;
   {
@@ -457,7 +468,8 @@ Status Store::migrate(std::int64_t found) {
   };
   if (Status ok = steps(); !ok) {
     (void)execute("ROLLBACK");
-    return fail(ok.error().context("moving schema " + std::to_string(found) + " on to " + std::to_string(kSchemaVersion)));
+    return fail(
+        ok.error().context("moving schema " + std::to_string(found) + " on to " + std::to_string(kSchemaVersion)));
   }
   return execute("COMMIT");
 }
@@ -467,8 +479,9 @@ Status Store::pseudonymiseDeletedScans() {
   // since SQLite has no SHA-256 to do it in one statement.
   std::vector<std::string> gone;
   {
-    Statement select(db_, "SELECT DISTINCT scan_id FROM audit WHERE scan_id <> '' AND scan_id NOT LIKE 'sha256:%' "
-                          "AND scan_id NOT IN (SELECT id FROM scans)");
+    Statement select(db_,
+                     "SELECT DISTINCT scan_id FROM audit WHERE scan_id <> '' AND scan_id NOT LIKE 'sha256:%' "
+                     "AND scan_id NOT IN (SELECT id FROM scans)");
     for (;;) {
       auto row = select.step();
       if (!row) return fail(row.error());
@@ -514,9 +527,11 @@ Status Store::checkStationKey() const {
   if (!row) return fail(row.error());
   if (!*row) return {};
   if (auto key = scanKey(select.text(0)); !key)
-    return fail(ErrorCode::Corrupt, (dataFolder_ / "scans.db").string() +
-                                        ": the station key does not open the scans' keys; this store was made with another station "
-                                        "key (credential station-key, or [store] station_key_file): " + key.error().message);
+    return fail(ErrorCode::Corrupt,
+                (dataFolder_ / "scans.db").string() +
+                    ": the station key does not open the scans' keys; this store was made with another station "
+                    "key (credential station-key, or [store] station_key_file): " +
+                    key.error().message);
   return {};
 }
 
@@ -527,7 +542,8 @@ Result<SecretKey> Store::scanKey(const std::string& id) const {
   if (!row) return fail(row.error());
   if (!*row) return fail(ErrorCode::NotFound, "no scan " + id);
   if (select.isNull(0))
-    return fail(ErrorCode::Corrupt, "scan " + id + ": its key was destroyed (its deletion began): its files cannot be opened");
+    return fail(ErrorCode::Corrupt,
+                "scan " + id + ": its key was destroyed (its deletion began): its files cannot be opened");
   return unwrapScanKey(station_, select.blob(0), id);
 }
 
@@ -545,7 +561,8 @@ Status Store::sealPlainFiles() {
     if (!fs::is_directory(folder, ec)) continue;
     auto key = lockedScanKey(scan.id);
     if (!key) return fail(key.error());
-    for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator();
+         it.increment(ec)) {
       if (!it->is_regular_file(ec) || isSealed(it->path())) continue;
       // Sealed beside itself, synced and renamed over it: no plaintext of it is left on disk.
       if (Status s = sealFileTo(*key, scan.id, it->path(), it->path(), it->path().lexically_relative(folder), true); !s)
@@ -638,9 +655,11 @@ void Store::truncateWal() {
   Statement checkpoint(db_, "PRAGMA wal_checkpoint(TRUNCATE)");
   auto row = checkpoint.step();
   // Busy (1) when a reader holds an old snapshot: then the WAL keeps its bytes until the next try.
-  if (!row) logger("store")->error("{}: the WAL could not be truncated: {}", dataFolder_.string(), row.error().message);
+  if (!row)
+    logger("store")->error("{}: the WAL could not be truncated: {}", dataFolder_.string(), row.error().message);
   else if (*row && checkpoint.integer(0) != 0)
-    logger("store")->warn("{}: the WAL could not be truncated now (a reader holds it); it is at the next deletion", dataFolder_.string());
+    logger("store")->warn("{}: the WAL could not be truncated now (a reader holds it); it is at the next deletion",
+                          dataFolder_.string());
 }
 
 Result<TemporaryDirectory> Store::workFolder() const { return TemporaryDirectory::create(work_); }
@@ -655,7 +674,9 @@ Result<bool> Store::writable(const std::string& id) const {
 Status Store::placeable(const std::string& id, const fs::path& target) const {
   auto open = writable(id);
   if (!open) return fail(open.error());
-  if (!*open) return fail(ErrorCode::NotFound, "no scan " + id + " (it was deleted): " + target.filename().string() + " not kept");
+  if (!*open)
+    return fail(ErrorCode::NotFound,
+                "no scan " + id + " (it was deleted): " + target.filename().string() + " not kept");
   std::error_code ec;
   if (fs::exists(target, ec)) return fail(ErrorCode::InvalidState, target.string() + ": already there; not replaced");
   return {};
@@ -664,11 +685,13 @@ Status Store::placeable(const std::string& id, const fs::path& target) const {
 Status Store::refusedIfGone(const std::string& id, const Status& failed) const {
   std::lock_guard lock(mutex_);
   auto open = writable(id);
-  if (open && !*open) return fail(ErrorCode::NotFound, "no scan " + id + " (it was deleted while its files were sealed)");
+  if (open && !*open)
+    return fail(ErrorCode::NotFound, "no scan " + id + " (it was deleted while its files were sealed)");
   return failed;
 }
 
-Status Store::sealInto(const std::string& id, const fs::path& complete, const fs::path& relative, const std::function<Status()>& record) {
+Status Store::sealInto(const std::string& id, const fs::path& complete, const fs::path& relative,
+                       const std::function<Status()>& record) {
   const fs::path target = scanFolder(id) / relative;
   // The key is unwrapped, and the folder to stage in made, only while the scan may be written.
   auto key = [&]() -> Result<SecretKey> {
@@ -705,7 +728,8 @@ Status Store::sealInto(const std::string& id, const fs::path& complete, const fs
     }
     placed = place([&]() -> Status {
       fs::rename(staged, target, ec);
-      if (ec) return fail(ErrorCode::Io, target.string() + ": cannot move in from " + staged.string() + ": " + ec.message());
+      if (ec)
+        return fail(ErrorCode::Io, target.string() + ": cannot move in from " + staged.string() + ": " + ec.message());
       return syncDirectory(target.parent_path());
     });
     fs::remove(staged, ec);  // there only when it was not placed
@@ -744,23 +768,47 @@ fs::path Store::garmentPath(const GarmentRow& garment) {
   return fs::path("garments") / (garment.id + "." + std::to_string(garment.revision));
 }
 
-fs::path Store::garmentFolder(const GarmentRow& garment) const { return scanFolder(garment.scanId) / garmentPath(garment); }
+fs::path Store::garmentFolder(const GarmentRow& garment) const {
+  return scanFolder(garment.scanId) / garmentPath(garment);
+}
 
 Status Store::writeGarmentRow(const GarmentRow& g, bool isNew) {
   if (isNew) {
-    Statement insert(db_, "INSERT INTO garments (id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms, sketch, colour) "
-                          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    return insert.bind(1, g.id).bind(2, g.scanId).bind(3, g.pattern).bind(4, g.parameters).bind(5, g.over).bind(6, g.revision)
-        .bind(7, g.createdAtMs).bind(8, g.updatedAtMs).bind(9, g.sketch).bind(10, g.colour).run();
+    Statement insert(db_,
+                     "INSERT INTO garments (id, scan_id, pattern, parameters, over, revision, created_at_ms, "
+                     "updated_at_ms, sketch, colour) "
+                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    return insert.bind(1, g.id)
+        .bind(2, g.scanId)
+        .bind(3, g.pattern)
+        .bind(4, g.parameters)
+        .bind(5, g.over)
+        .bind(6, g.revision)
+        .bind(7, g.createdAtMs)
+        .bind(8, g.updatedAtMs)
+        .bind(9, g.sketch)
+        .bind(10, g.colour)
+        .run();
   }
-  Statement update(db_, "UPDATE garments SET parameters = ?, sketch = ?, colour = ?, revision = ?, updated_at_ms = ? WHERE scan_id = ? AND id = ?");
-  return update.bind(1, g.parameters).bind(2, g.sketch).bind(3, g.colour).bind(4, g.revision).bind(5, g.updatedAtMs).bind(6, g.scanId)
-      .bind(7, g.id).run();
+  Statement update(db_,
+                   "UPDATE garments SET parameters = ?, sketch = ?, colour = ?, revision = ?, updated_at_ms = ? WHERE "
+                   "scan_id = ? AND id = ?");
+  return update.bind(1, g.parameters)
+      .bind(2, g.sketch)
+      .bind(3, g.colour)
+      .bind(4, g.revision)
+      .bind(5, g.updatedAtMs)
+      .bind(6, g.scanId)
+      .bind(7, g.id)
+      .run();
 }
 
-Status Store::commitGarment(const GarmentRow& garment, const fs::path& complete, const std::optional<GarmentRow>& replaced) {
+Status Store::commitGarment(const GarmentRow& garment, const fs::path& complete,
+                            const std::optional<GarmentRow>& replaced) {
   // The row with the folder, under the lock; without its row the folder goes (or the next start removes it).
-  if (Status s = sealInto(garment.scanId, complete, garmentPath(garment), [&] { return writeGarmentRow(garment, !replaced); }); !s)
+  if (Status s =
+          sealInto(garment.scanId, complete, garmentPath(garment), [&] { return writeGarmentRow(garment, !replaced); });
+      !s)
     return s;
   // The revision before is named by no row any more; a crash before this leaves it to the next start.
   if (replaced) (void)removeFolder(garmentFolder(*replaced));
@@ -775,7 +823,8 @@ Status Store::deleteGarment(const std::string& scanId, const std::string& id) {
 
 Result<std::optional<GarmentRow>> Store::findGarment(const std::string& scanId, const std::string& id) const {
   std::lock_guard lock(mutex_);
-  Statement select(db_, (std::string("SELECT ") + kGarmentColumns + " FROM garments WHERE scan_id = ? AND id = ?").c_str());
+  Statement select(db_,
+                   (std::string("SELECT ") + kGarmentColumns + " FROM garments WHERE scan_id = ? AND id = ?").c_str());
   select.bind(1, scanId).bind(2, id);
   auto row = select.step();
   if (!row) return fail(row.error());
@@ -785,7 +834,9 @@ Result<std::optional<GarmentRow>> Store::findGarment(const std::string& scanId, 
 
 Result<std::vector<GarmentRow>> Store::listGarments(const std::string& scanId) const {
   std::lock_guard lock(mutex_);
-  Statement select(db_, (std::string("SELECT ") + kGarmentColumns + " FROM garments WHERE scan_id = ? ORDER BY created_at_ms, rowid").c_str());
+  Statement select(
+      db_, (std::string("SELECT ") + kGarmentColumns + " FROM garments WHERE scan_id = ? ORDER BY created_at_ms, rowid")
+               .c_str());
   select.bind(1, scanId);
   std::vector<GarmentRow> garments;
   for (;;) {
@@ -804,11 +855,18 @@ Status Store::insertScan(const ScanRecord& scan, const std::optional<std::string
   if (!wrapped) return fail(wrapped.error());
   std::lock_guard lock(mutex_);
   if (auto ok = execute("BEGIN IMMEDIATE"); !ok) return ok;
-  Statement insert(db_, "INSERT INTO scans (id, kind, created_at_ms, consent_version, consent_retention_seconds, consent_at_ms, "
-                        "field_recording_consent, keep_frames, state, stage, progress, failure, updated_at_ms, wrapped_key) "
-                        "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  insert.bind(1, scan.id).bind(2, std::string(toString(scan.kind))).bind(3, scan.createdAtMs).bind(4, scan.consent.version)
-      .bind(5, scan.consent.retentionSeconds).bind(6, scan.consent.atMs).bind(7, std::int64_t(scan.consent.fieldRecording))
+  Statement insert(
+      db_,
+      "INSERT INTO scans (id, kind, created_at_ms, consent_version, consent_retention_seconds, consent_at_ms, "
+      "field_recording_consent, keep_frames, state, stage, progress, failure, updated_at_ms, wrapped_key) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  insert.bind(1, scan.id)
+      .bind(2, std::string(toString(scan.kind)))
+      .bind(3, scan.createdAtMs)
+      .bind(4, scan.consent.version)
+      .bind(5, scan.consent.retentionSeconds)
+      .bind(6, scan.consent.atMs)
+      .bind(7, std::int64_t(scan.consent.fieldRecording))
       .bind(8, std::int64_t(scan.keepFrames));
   Status ok = bindProgress(insert, 9, scan).bind(14, std::span<const std::byte>(*wrapped)).run();
   if (ok && tokenHash) {
@@ -824,7 +882,8 @@ Status Store::insertScan(const ScanRecord& scan, const std::optional<std::string
 
 Status Store::updateScan(const ScanRecord& scan) {
   std::lock_guard lock(mutex_);
-  Statement update(db_, "UPDATE scans SET state = ?, stage = ?, progress = ?, failure = ?, updated_at_ms = ? WHERE id = ?");
+  Statement update(db_,
+                   "UPDATE scans SET state = ?, stage = ?, progress = ?, failure = ?, updated_at_ms = ? WHERE id = ?");
   return bindProgress(update, 1, scan).bind(6, scan.id).run();
 }
 
@@ -923,7 +982,12 @@ Status Store::audit(const AuditEntry& entry) {
     if (!*open) kept.scanId = deletedScanReference(kept.scanId);
   }
   Statement insert(db_, "INSERT INTO audit (at_ms, actor, action, scan_id, detail) VALUES (?, ?, ?, ?, ?)");
-  return insert.bind(1, kept.atMs).bind(2, kept.actor).bind(3, kept.action).bind(4, kept.scanId).bind(5, kept.detail).run();
+  return insert.bind(1, kept.atMs)
+      .bind(2, kept.actor)
+      .bind(3, kept.action)
+      .bind(4, kept.scanId)
+      .bind(5, kept.detail)
+      .run();
 }
 
 Result<std::vector<AuditEntry>> Store::auditLog() const {
@@ -940,7 +1004,8 @@ Result<std::vector<AuditEntry>> Store::auditLog() const {
 
 Result<std::size_t> Store::pruneAudit(std::chrono::seconds olderThan) {
   std::lock_guard lock(mutex_);
-  const std::int64_t cutoff = unixMillisecondsNow() - std::chrono::duration_cast<std::chrono::milliseconds>(olderThan).count();
+  const std::int64_t cutoff =
+      unixMillisecondsNow() - std::chrono::duration_cast<std::chrono::milliseconds>(olderThan).count();
   Statement remove(db_, "DELETE FROM audit WHERE at_ms < ?");
   if (Status ok = remove.bind(1, cutoff).run(); !ok) return fail(ok.error());
   return std::size_t(sqlite3_changes(db_));

@@ -71,23 +71,27 @@ std::optional<HttpError> checkKioskRequest(const HttpRequest& request, int port)
   const std::string& host = request.header("host");
   if (host.empty()) return HttpError{400, "bad_request", "Host: required"};
   const auto authority = splitAuthority(host);
-  if (!authority || !isLoopbackLiteral(authority->first) || (authority->second != port && !(authority->second == 0 && port == 80)))
+  if (!authority || !isLoopbackLiteral(authority->first) ||
+      (authority->second != port && !(authority->second == 0 && port == 80)))
     return HttpError{403, "host_not_allowed",
-                     "this listener answers the station's own screen only: Host must be 127.0.0.1:" + std::to_string(port) +
-                         " or localhost:" + std::to_string(port)};
+                     "this listener answers the station's own screen only: Host must be 127.0.0.1:" +
+                         std::to_string(port) + " or localhost:" + std::to_string(port)};
   if (changesSomething(request.method)) {
     const std::string& origin = request.header("origin");
     if (!origin.empty() && origin != "http://" + host)
-      return HttpError{403, "origin_not_allowed", "a request that changes something must come from the station's own page"};
+      return HttpError{403, "origin_not_allowed",
+                       "a request that changes something must come from the station's own page"};
     if (request.header("sec-fetch-site") == "cross-site")
-      return HttpError{403, "origin_not_allowed", "a request that changes something must come from the station's own page"};
+      return HttpError{403, "origin_not_allowed",
+                       "a request that changes something must come from the station's own page"};
     if (!request.body.empty() && !isJson(request.header("content-type")))
       return HttpError{415, "unsupported_media_type", "a request body must be JSON: Content-Type: application/json"};
   }
   return std::nullopt;
 }
 
-std::optional<HttpError> checkDownloadsRequest(const HttpRequest& request, const std::vector<std::string>& authorities) {
+std::optional<HttpError> checkDownloadsRequest(const HttpRequest& request,
+                                               const std::vector<std::string>& authorities) {
   if (authorities.empty()) return std::nullopt;
   std::string host = request.header("host");
   std::ranges::transform(host, host.begin(), [](unsigned char c) { return char(std::tolower(c)); });
@@ -97,7 +101,8 @@ std::optional<HttpError> checkDownloadsRequest(const HttpRequest& request, const
 
 void addSecurityHeaders(HttpResponse& response, bool overTls) {
   if (!response.findHeader("Content-Security-Policy"))
-    response.setHeader("Content-Security-Policy", "default-src 'none'; frame-ancestors 'none'; base-uri 'none'; form-action 'none'");
+    response.setHeader("Content-Security-Policy",
+                       "default-src 'none'; frame-ancestors 'none'; base-uri 'none'; form-action 'none'");
   response.setHeader("X-Content-Type-Options", "nosniff");
   response.setHeader("Referrer-Policy", "no-referrer");
   response.setHeader("X-Frame-Options", "DENY");
@@ -112,7 +117,8 @@ void addSecurityHeaders(HttpResponse& response, bool overTls) {
 std::string cspHashSource(std::string_view inlineText) {
   const std::string hex = sha256Hex(std::as_bytes(std::span(inlineText.data(), inlineText.size())));
   std::vector<unsigned char> digest(hex.size() / 2);
-  for (std::size_t i = 0; i < digest.size(); ++i) std::from_chars(hex.data() + 2 * i, hex.data() + 2 * i + 2, digest[i], 16);
+  for (std::size_t i = 0; i < digest.size(); ++i)
+    std::from_chars(hex.data() + 2 * i, hex.data() + 2 * i + 2, digest[i], 16);
   return "'sha256-" + base64(digest) + "'";
 }
 

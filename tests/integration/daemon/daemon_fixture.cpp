@@ -5,7 +5,8 @@ namespace scanstation::test {
 namespace fs = std::filesystem;
 
 StartedScanResponse DaemonTest::postScan(const DaemonProcess& daemon) {
-  auto response = daemon.client().Post("/api/v1/scans", R"({"consent": true, "consent_version": "2026-12"})", "application/json");
+  auto response =
+      daemon.client().Post("/api/v1/scans", R"({"consent": true, "consent_version": "2026-12"})", "application/json");
   StartedScanResponse started;
   if (!response) {
     ADD_FAILURE() << "POST /api/v1/scans: no response: " << httplib::to_string(response.error());

@@ -31,7 +31,8 @@ TEST_F(DaemonTest, ScanFromConsentToDeletion) {
   double captureProgress = 0;
   for (const ReceivedEvent& e : events.received()) {
     if (e.data.value("id", "") != scan.id) continue;
-    if (e.type == "scan") steps.push_back(e.data["state"].get<std::string>() + "/" + e.data["stage"].get<std::string>());
+    if (e.type == "scan")
+      steps.push_back(e.data["state"].get<std::string>() + "/" + e.data["stage"].get<std::string>());
     if (e.type == "progress" && e.data["stage"] == "capture") {
       EXPECT_GT(e.data["progress"].get<double>(), captureProgress);
       captureProgress = e.data["progress"];
@@ -76,9 +77,8 @@ TEST_F(DaemonTest, ScanFromConsentToDeletion) {
   tinygltf::TinyGLTF reader;
   tinygltf::Model model;
   std::string error, warning;
-  ASSERT_TRUE(reader.LoadBinaryFromMemory(&model, &error, &warning,
-                                          reinterpret_cast<const unsigned char*>(glb->body.data()),
-                                          unsigned(glb->body.size())))
+  ASSERT_TRUE(reader.LoadBinaryFromMemory(
+      &model, &error, &warning, reinterpret_cast<const unsigned char*>(glb->body.data()), unsigned(glb->body.size())))
       << error;
   EXPECT_EQ(model.materials.size(), 7u) << "one material per body part";
   const auto& position = model.accessors[model.meshes.at(0).primitives.at(0).attributes.at("POSITION")];
@@ -125,7 +125,8 @@ TEST_F(DaemonTest, OneScanAtATime) {
   EventStream events(daemon->port());
   ASSERT_TRUE(events.open());
   const StartedScanResponse first = postScan(*daemon);
-  auto second = daemon->client().Post("/api/v1/scans", R"({"consent": true, "consent_version": "2026-12"})", "application/json");
+  auto second =
+      daemon->client().Post("/api/v1/scans", R"({"consent": true, "consent_version": "2026-12"})", "application/json");
   ASSERT_TRUE(second);
   EXPECT_EQ(second->status, 409);
   EXPECT_TRUE(conformsToApi("POST", "/api/v1/scans", 409, second->body));
@@ -168,7 +169,8 @@ TEST_P(DaemonFault, EndsInAFailedScanWithItsReasonAndTheDaemonServesOn) {
   const std::string failure = end->data.value("failure", "");
   EXPECT_TRUE(failure.starts_with("capture: ")) << failure;
   for (const std::string& part : fault.reason) EXPECT_NE(failure.find(part), std::string::npos) << failure;
-  EXPECT_TRUE(events.waitFor([&](const ReceivedEvent& e) { return e.type == "rig" && e.data["kind"] == fault.rigEvent; }));
+  EXPECT_TRUE(
+      events.waitFor([&](const ReceivedEvent& e) { return e.type == "rig" && e.data["kind"] == fault.rigEvent; }));
 
   auto got = daemon->client().Get("/api/v1/scans/" + scan.id, authorization(scan.token));
   ASSERT_TRUE(got);
@@ -190,10 +192,11 @@ TEST_P(DaemonFault, EndsInAFailedScanWithItsReasonAndTheDaemonServesOn) {
 
 INSTANTIATE_TEST_SUITE_P(
     Rig, DaemonFault,
-    ::testing::Values(FaultCase{"HeadDisconnects", "?disconnect=front-low:5", {"front-low", "disconnected"}, "head-disconnected"},
-                      FaultCase{"HeadTimesOut", "?timeout=back-mid:0", {"back-mid", "no frame within"}, "head-timeout"},
-                      FaultCase{"FrameCorrupt", "?corrupt=left-high:3", {"left-high", "corrupt"}, "frame-corrupt"},
-                      FaultCase{"InterlockOpens", "?interlock_ms=300", {"interlock opened"}, "interlock-opened"}),
+    ::testing::Values(
+        FaultCase{"HeadDisconnects", "?disconnect=front-low:5", {"front-low", "disconnected"}, "head-disconnected"},
+        FaultCase{"HeadTimesOut", "?timeout=back-mid:0", {"back-mid", "no frame within"}, "head-timeout"},
+        FaultCase{"FrameCorrupt", "?corrupt=left-high:3", {"left-high", "corrupt"}, "frame-corrupt"},
+        FaultCase{"InterlockOpens", "?interlock_ms=300", {"interlock opened"}, "interlock-opened"}),
     test::CaseName());
 
 }  // namespace

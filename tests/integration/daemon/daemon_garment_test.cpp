@@ -24,8 +24,8 @@ tinygltf::Model readGlb(const std::string& bytes) {
   tinygltf::TinyGLTF reader;
   tinygltf::Model model;
   std::string error, warning;
-  EXPECT_TRUE(reader.LoadBinaryFromMemory(&model, &error, &warning, reinterpret_cast<const unsigned char*>(bytes.data()),
-                                          unsigned(bytes.size())))
+  EXPECT_TRUE(reader.LoadBinaryFromMemory(&model, &error, &warning,
+                                          reinterpret_cast<const unsigned char*>(bytes.data()), unsigned(bytes.size())))
       << error;
   return model;
 }
@@ -37,7 +37,8 @@ class DaemonGarments : public DaemonWithAScan {
   // POST of a garment; checks the answer against the API document.
   httplib::Result post(const std::string& body) const {
     auto r = daemon_->client().Post(garments(), customer(), body, "application/json");
-    EXPECT_TRUE(r && conformsToApi("POST", "/api/v1/scans/{id}/garments", r->status, r->body)) << (r ? r->body : "no response");
+    EXPECT_TRUE(r && conformsToApi("POST", "/api/v1/scans/{id}/garments", r->status, r->body))
+        << (r ? r->body : "no response");
     return r;
   }
 };
@@ -55,7 +56,8 @@ TEST_F(DaemonGarments, PatternGarmentsFromTheLibraryToTheSceneAndAway) {
   std::vector<std::string> names;
   const json library = parse(onBody);
   for (const json& g : library["garments"]) names.push_back(g["name"]);
-  EXPECT_EQ(names, (std::vector<std::string>{"t_shirt", "long_sleeved_top", "tight_trousers", "loose_trousers", "shorts"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"t_shirt", "long_sleeved_top", "tight_trousers", "loose_trousers", "shorts"}));
 
   auto trousers = post(R"({"pattern": "tight_trousers", "params": {"ease": 10}})");
   ASSERT_TRUE(trousers);
@@ -64,7 +66,8 @@ TEST_F(DaemonGarments, PatternGarmentsFromTheLibraryToTheSceneAndAway) {
   EXPECT_EQ(trousers->get_header_value("Location"), garments() + "/" + trousersId);
   EXPECT_DOUBLE_EQ(parse(trousers)["params"]["ease"].get<double>(), 10.0);
   EXPECT_TRUE(parse(trousers)["params"].contains("waist")) << "every parameter's value, defaults too";
-  auto shirt = post(R"({"pattern": "t_shirt", "strokes": {"hem": [[-150, 1000], [150, 1002]]}, "over": ")" + trousersId + "\"}");
+  auto shirt =
+      post(R"({"pattern": "t_shirt", "strokes": {"hem": [[-150, 1000], [150, 1002]]}, "over": ")" + trousersId + "\"}");
   ASSERT_TRUE(shirt);
   ASSERT_EQ(shirt->status, 201) << shirt->body;
   const std::string shirtId = parse(shirt)["id"];
@@ -91,7 +94,8 @@ TEST_F(DaemonGarments, PatternGarmentsFromTheLibraryToTheSceneAndAway) {
   EXPECT_EQ(readGlb(glb->body).nodes.at(0).name, "t_shirt");
 
   // A drag on the trousers: they are fitted again, and the shirt over them too.
-  auto patched = client.Patch(garments() + "/" + trousersId, customer(), R"({"params": {"ease": 14}})", "application/json");
+  auto patched =
+      client.Patch(garments() + "/" + trousersId, customer(), R"({"params": {"ease": 14}})", "application/json");
   ASSERT_TRUE(patched);
   ASSERT_EQ(patched->status, 200) << patched->body;
   EXPECT_TRUE(conformsToApi("PATCH", "/api/v1/scans/{id}/garments/{gid}", 200, patched->body));
@@ -124,7 +128,8 @@ TEST_F(DaemonGarments, PatternGarmentsFromTheLibraryToTheSceneAndAway) {
   for (const auto& node : model.nodes) nodes.push_back(node.name);
   EXPECT_EQ(nodes, (std::vector<std::string>{"body", "tight_trousers", "t_shirt"}));
   // #cc2200 in sRGB is (0.604, 0.016, 0) linear, as glTF keeps base colours.
-  const auto trousersMaterial = std::ranges::find_if(model.materials, [](const tinygltf::Material& m) { return m.name == "tight_trousers"; });
+  const auto trousersMaterial =
+      std::ranges::find_if(model.materials, [](const tinygltf::Material& m) { return m.name == "tight_trousers"; });
   ASSERT_NE(trousersMaterial, model.materials.end());
   const std::vector<double>& colour = trousersMaterial->pbrMetallicRoughness.baseColorFactor;
   EXPECT_NEAR(colour[0], 0.604, 0.002);
@@ -175,18 +180,19 @@ TEST_F(DaemonGarments, RefusesBadGarmentRequestsSayingWhatIsWrong) {
     int status;
     std::string names;  // in the message
   };
-  for (const Case& c : std::vector<Case>{{R"({"pattern": "cape"})", 422, "unknown garment 'cape'"},
-                                         {R"({"pattern": "t_shirt", "params": {"ease": 500}})", 422, "ease"},
-                                         {R"({"pattern": "t_shirt", "params": {"pockets": 2}})", 422, "pockets"},
-                                         {R"({"pattern": "t_shirt", "strokes": {"hem": [[500, 1000], [600, 1001]]}})", 422, "misses"},
-                                         {R"({"pattern": "t_shirt", "over": "0123456789abcdef"})", 422, "0123456789abcdef"},
-                                         {R"({"pattern": "t_shirt", "params": {"ease": "wide"}})", 400, "params.ease"},
-                                         {R"({"pattern": "t_shirt", "strokes": {"hem": [1000]}})", 400, "strokes.hem"},
-                                         {R"({"params": {}})", 400, "pattern"},
-                                         {R"({"pattern": "t_shirt", "colour": "red"})", 400, "colour: must be \"#rrggbb\""},
-                                         {R"({"pattern": "t_shirt", "colour": "#12345g"})", 400, "colour"},
-                                         {R"({"pattern": "t_shirt", "colour": 7})", 400, "colour"},
-                                         {"{not json", 400, "not valid JSON at byte 3"}}) {
+  for (const Case& c :
+       std::vector<Case>{{R"({"pattern": "cape"})", 422, "unknown garment 'cape'"},
+                         {R"({"pattern": "t_shirt", "params": {"ease": 500}})", 422, "ease"},
+                         {R"({"pattern": "t_shirt", "params": {"pockets": 2}})", 422, "pockets"},
+                         {R"({"pattern": "t_shirt", "strokes": {"hem": [[500, 1000], [600, 1001]]}})", 422, "misses"},
+                         {R"({"pattern": "t_shirt", "over": "0123456789abcdef"})", 422, "0123456789abcdef"},
+                         {R"({"pattern": "t_shirt", "params": {"ease": "wide"}})", 400, "params.ease"},
+                         {R"({"pattern": "t_shirt", "strokes": {"hem": [1000]}})", 400, "strokes.hem"},
+                         {R"({"params": {}})", 400, "pattern"},
+                         {R"({"pattern": "t_shirt", "colour": "red"})", 400, "colour: must be \"#rrggbb\""},
+                         {R"({"pattern": "t_shirt", "colour": "#12345g"})", 400, "colour"},
+                         {R"({"pattern": "t_shirt", "colour": 7})", 400, "colour"},
+                         {"{not json", 400, "not valid JSON at byte 3"}}) {
     auto r = post(c.body);
     ASSERT_TRUE(r) << c.body;
     EXPECT_EQ(r->status, c.status) << c.body << " -> " << r->body;
@@ -208,7 +214,8 @@ TEST_F(DaemonGarments, RefusesBadGarmentRequestsSayingWhatIsWrong) {
   ASSERT_TRUE(wrongMethod);
   EXPECT_EQ(wrongMethod->status, 405);
   EXPECT_EQ(wrongMethod->get_header_value("Allow"), "GET, POST");
-  auto changePattern = client.Patch(garments() + "/0123456789abcdef", customer(), R"({"params": {"ease": 1}})", "application/json");
+  auto changePattern =
+      client.Patch(garments() + "/0123456789abcdef", customer(), R"({"params": {"ease": 1}})", "application/json");
   ASSERT_TRUE(changePattern);
   EXPECT_EQ(changePattern->status, 404);
   EXPECT_EQ(daemon_->stop(SIGTERM), 0) << daemon_->log();
@@ -221,8 +228,8 @@ TEST_F(DaemonTest, GarmentsNeedAReadyScan) {
   ASSERT_TRUE(events.open());
   const StartedScanResponse scan = postScan(*daemon);
   ASSERT_EQ(events.waitForScanEnd(scan.id)->data["state"], "failed");
-  auto r = daemon->client().Post("/api/v1/scans/" + scan.id + "/garments", authorization(scan.token), R"({"pattern": "t_shirt"})",
-                                 "application/json");
+  auto r = daemon->client().Post("/api/v1/scans/" + scan.id + "/garments", authorization(scan.token),
+                                 R"({"pattern": "t_shirt"})", "application/json");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 409);
   EXPECT_TRUE(conformsToApi("POST", "/api/v1/scans/{id}/garments", 409, r->body));
@@ -236,7 +243,8 @@ TEST_F(DaemonTest, GarmentsNeedAReadyScan) {
 std::set<std::string> garmentFolders(const fs::path& scanFolder) {
   std::set<std::string> names;
   std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(scanFolder / "garments", ec)) names.insert(entry.path().filename().string());
+  for (const auto& entry : fs::directory_iterator(scanFolder / "garments", ec))
+    names.insert(entry.path().filename().string());
   return names;
 }
 
@@ -250,10 +258,12 @@ TEST_F(DaemonGarments, AKillWhileGarmentsAreWrittenLeavesEachWholeAtOneRevision)
   std::thread drags([&] {
     httplib::Client client = daemon_->client();
     for (int ease = 21; ease < 40; ++ease)
-      if (!client.Patch(garments() + "/" + id, customer(), "{\"params\": {\"ease\": " + std::to_string(ease) + "}}", "application/json"))
+      if (!client.Patch(garments() + "/" + id, customer(), "{\"params\": {\"ease\": " + std::to_string(ease) + "}}",
+                        "application/json"))
         break;
   });
-  ASSERT_TRUE(events_->waitFor([&](const ReceivedEvent& e) { return e.type == "garment" && e.data["change"] == "updated"; }));
+  ASSERT_TRUE(
+      events_->waitFor([&](const ReceivedEvent& e) { return e.type == "garment" && e.data["change"] == "updated"; }));
   EXPECT_EQ(daemon_->stop(SIGKILL), 128 + SIGKILL);
   drags.join();
   events_.reset();
@@ -309,7 +319,8 @@ class DaemonSketches : public DaemonGarments {
   }
   httplib::Result patch(const std::string& id, const std::string& body) const {
     auto r = daemon_->client().Patch(garments() + "/" + id, customer(), body, "application/json");
-    EXPECT_TRUE(r && conformsToApi("PATCH", "/api/v1/scans/{id}/garments/{gid}", r->status, r->body)) << (r ? r->body : "no response");
+    EXPECT_TRUE(r && conformsToApi("PATCH", "/api/v1/scans/{id}/garments/{gid}", r->status, r->body))
+        << (r ? r->body : "no response");
     return r;
   }
 
@@ -320,7 +331,10 @@ class DaemonSketches : public DaemonGarments {
 struct OutwardMove {
   std::size_t curve = 0;
   double x = 0, y = 0;
-  std::string body() const { return "{\"moves\": [{\"curve\": " + std::to_string(curve) + ", \"point\": 1, \"to\": [" + std::to_string(x) + ", " + std::to_string(y) + "]}]}"; }
+  std::string body() const {
+    return "{\"moves\": [{\"curve\": " + std::to_string(curve) + ", \"point\": 1, \"to\": [" + std::to_string(x) +
+           ", " + std::to_string(y) + "]}]}";
+  }
 };
 
 OutwardMove outwardMove(const json& sketch) {
@@ -469,13 +483,14 @@ TEST_F(DaemonSketches, RefusesBadSketchesAndChangesOfTheOtherKindSayingWhatIsWro
   ASSERT_TRUE(skirt);
   ASSERT_EQ(skirt->status, 201) << skirt->body;
   const std::string id = parse(skirt)["id"];
-  for (const Case& c : std::vector<Case>{{R"({"params": {"ease": 3}})", 422, "params"},
-                                         {R"({"strokes": {"hem": [[-150, 800], [150, 800]]}})", 422, "strokes"},
-                                         {R"({"moves": [{"curve": 99, "point": 0, "to": [0, 900]}]})", 422, "curve 99"},
-                                         {R"({"moves": [{"curve": 0, "point": 999, "to": [0, 900]}]})", 422, "point 999"},
-                                         {R"({"moves": [{"curve": -1, "point": 0, "to": [0, 900]}]})", 400, "moves[0]"},
-                                         {R"({"moves": [{"curve": 0, "point": 0, "to": [0]}]})", 400, "moves[0]"},
-                                         {R"({"moves": [{"curve": 0, "point": 0, "to": [5000, 900]}]})", 422, "out of the body's reach"}}) {
+  for (const Case& c : std::vector<Case>{
+           {R"({"params": {"ease": 3}})", 422, "params"},
+           {R"({"strokes": {"hem": [[-150, 800], [150, 800]]}})", 422, "strokes"},
+           {R"({"moves": [{"curve": 99, "point": 0, "to": [0, 900]}]})", 422, "curve 99"},
+           {R"({"moves": [{"curve": 0, "point": 999, "to": [0, 900]}]})", 422, "point 999"},
+           {R"({"moves": [{"curve": -1, "point": 0, "to": [0, 900]}]})", 400, "moves[0]"},
+           {R"({"moves": [{"curve": 0, "point": 0, "to": [0]}]})", 400, "moves[0]"},
+           {R"({"moves": [{"curve": 0, "point": 0, "to": [5000, 900]}]})", 422, "out of the body's reach"}}) {
     auto r = patch(id, c.body);
     ASSERT_TRUE(r) << c.body;
     EXPECT_EQ(r->status, c.status) << c.body << " -> " << r->body;

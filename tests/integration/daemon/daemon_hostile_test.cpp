@@ -40,7 +40,8 @@ int connectFrom(const std::string& source, int port) {
 }
 
 // Sends `bytes`, then reads what comes back until the daemon closes or `wait` passes quietly.
-std::string exchange(int port, const std::string& bytes, std::chrono::milliseconds wait = std::chrono::milliseconds(10'000)) {
+std::string exchange(int port, const std::string& bytes,
+                     std::chrono::milliseconds wait = std::chrono::milliseconds(10'000)) {
   const int fd = connectFrom("127.0.0.1", port);
   if (fd < 0) return "";
   std::size_t sent = 0;
@@ -70,7 +71,8 @@ int statusOf(const std::string& answer) {
 std::string request(const std::string& method, const std::string& path, int port, const std::string& headers = "",
                     const std::string& body = "") {
   return method + " " + path + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n" + headers +
-         (body.empty() ? "" : "Content-Length: " + std::to_string(body.size()) + "\r\n") + "Connection: close\r\n\r\n" + body;
+         (body.empty() ? "" : "Content-Length: " + std::to_string(body.size()) + "\r\n") + "Connection: close\r\n\r\n" +
+         body;
 }
 
 std::size_t residentKilobytes(pid_t pid) {
@@ -98,7 +100,8 @@ class DaemonUnderAttack : public DaemonWithAScan {
 };
 
 TEST_F(DaemonUnderAttack, BytesThatAreNotUtf8InThePathAreA404NotACrash) {
-  for (const std::string& path : {std::string("/%C0"), std::string("/%FF%FE"), std::string("/api/v1/%C0%AF"), std::string("/share/%FF/x")}) {
+  for (const std::string& path :
+       {std::string("/%C0"), std::string("/%FF%FE"), std::string("/api/v1/%C0%AF"), std::string("/share/%FF/x")}) {
     const std::string answer = exchange(kiosk(), request("GET", path, kiosk()));
     EXPECT_EQ(statusOf(answer), 404) << path << ": " << answer.substr(0, 300);
     EXPECT_EQ(answer.find("\xC0"), std::string::npos) << "the path is not echoed";
@@ -110,8 +113,8 @@ TEST_F(DaemonUnderAttack, BytesThatAreNotUtf8InThePathAreA404NotACrash) {
 TEST_F(DaemonUnderAttack, DeeplyNestedJsonIsRefusedBeforeItIsParsed) {
   const std::string nested = std::string(60'000, '[') + std::string(60'000, ']');
   const std::string headers = "Authorization: Bearer " + scan_.token + "\r\nContent-Type: application/json\r\n";
-  const std::string answer = exchange(kiosk(), request("POST", "/api/v1/scans/" + scan_.id + "/garments", kiosk(), headers,
-                                                      "{\"strokes\": " + nested + "}"));
+  const std::string answer = exchange(kiosk(), request("POST", "/api/v1/scans/" + scan_.id + "/garments", kiosk(),
+                                                       headers, "{\"strokes\": " + nested + "}"));
   EXPECT_EQ(statusOf(answer), 400) << answer.substr(0, 300);
   EXPECT_NE(answer.find("nests deeper than 64 levels"), std::string::npos) << answer.substr(0, 300);
   // And one list of too many entries.
@@ -120,7 +123,8 @@ TEST_F(DaemonUnderAttack, DeeplyNestedJsonIsRefusedBeforeItIsParsed) {
     for (int i = 0; i < 200'001; ++i) points += i ? ",1" : "1";
     return points;
   }() + "]}}";
-  const std::string list = exchange(kiosk(), request("POST", "/api/v1/scans/" + scan_.id + "/garments", kiosk(), headers, longList));
+  const std::string list =
+      exchange(kiosk(), request("POST", "/api/v1/scans/" + scan_.id + "/garments", kiosk(), headers, longList));
   EXPECT_EQ(statusOf(list), 400) << list.substr(0, 300);
   EXPECT_NE(list.find("more than 200000 entries"), std::string::npos) << list.substr(0, 300);
   expectStillServing();
@@ -129,14 +133,18 @@ TEST_F(DaemonUnderAttack, DeeplyNestedJsonIsRefusedBeforeItIsParsed) {
 TEST_F(DaemonUnderAttack, BodiesBeyondTheLimitInAnyFormAreRefusedUnread) {
   const std::string asJson = "Content-Type: application/json\r\n";
   // Chunked: no length to check up front, so not taken at all.
-  EXPECT_EQ(statusOf(exchange(kiosk(), request("POST", "/api/v1/scans", kiosk(), asJson + "Transfer-Encoding: chunked\r\n") +
-                                           "5\r\n{\"a\":\r\n0\r\n\r\n")),
-            411);
+  EXPECT_EQ(
+      statusOf(exchange(kiosk(), request("POST", "/api/v1/scans", kiosk(), asJson + "Transfer-Encoding: chunked\r\n") +
+                                     "5\r\n{\"a\":\r\n0\r\n\r\n")),
+      411);
   // Encoded: a small gzip that would inflate to gigabytes is never inflated.
-  EXPECT_EQ(statusOf(exchange(kiosk(), request("POST", "/api/v1/scans", kiosk(), asJson + "Content-Encoding: gzip\r\n", "\x1f\x8b\x08"))),
+  EXPECT_EQ(statusOf(exchange(kiosk(), request("POST", "/api/v1/scans", kiosk(), asJson + "Content-Encoding: gzip\r\n",
+                                               "\x1f\x8b\x08"))),
             415);
   // A length over the limit: refused before a byte of the body is read.
-  EXPECT_EQ(statusOf(exchange(kiosk(), request("POST", "/api/v1/scans", kiosk(), asJson + "Content-Length: 1073741824\r\n"))), 413);
+  EXPECT_EQ(
+      statusOf(exchange(kiosk(), request("POST", "/api/v1/scans", kiosk(), asJson + "Content-Length: 1073741824\r\n"))),
+      413);
   // A request line or headers beyond the connection's memory: 414 or 431, or dropped.
   for (const std::string& huge :
        {request("GET", "/api/v1/status?" + std::string(100'000, 'a'), kiosk()),
@@ -156,17 +164,22 @@ TEST_F(DaemonUnderAttack, BodiesBeyondTheLimitInAnyFormAreRefusedUnread) {
 
 TEST_F(DaemonUnderAttack, OtherHostsOriginsAndBodyTypesAreRefused) {
   // DNS rebinding: a page of another name resolved to the station.
-  const std::string rebound = "GET /api/v1/status HTTP/1.1\r\nHost: attacker.example:" + std::to_string(kiosk()) + "\r\nConnection: close\r\n\r\n";
+  const std::string rebound = "GET /api/v1/status HTTP/1.1\r\nHost: attacker.example:" + std::to_string(kiosk()) +
+                              "\r\nConnection: close\r\n\r\n";
   EXPECT_EQ(statusOf(exchange(kiosk(), rebound)), 403);
   const std::string body = R"({"consent": true, "consent_version": "2026-12"})";
   // A form or no-cors fetch from another page can send text/plain only.
-  EXPECT_EQ(statusOf(exchange(kiosk(), request("POST", "/api/v1/scans", kiosk(), "Content-Type: text/plain\r\n", body))), 415);
-  EXPECT_EQ(statusOf(exchange(kiosk(), request("POST", "/api/v1/scans", kiosk(),
-                                               "Content-Type: application/json\r\nOrigin: http://attacker.example\r\n", body))),
+  EXPECT_EQ(
+      statusOf(exchange(kiosk(), request("POST", "/api/v1/scans", kiosk(), "Content-Type: text/plain\r\n", body))),
+      415);
+  EXPECT_EQ(statusOf(exchange(kiosk(),
+                              request("POST", "/api/v1/scans", kiosk(),
+                                      "Content-Type: application/json\r\nOrigin: http://attacker.example\r\n", body))),
             403);
-  EXPECT_EQ(statusOf(exchange(kiosk(), request("POST", "/api/v1/scans", kiosk(),
-                                               "Content-Type: application/json\r\nSec-Fetch-Site: cross-site\r\n", body))),
-            403);
+  EXPECT_EQ(
+      statusOf(exchange(kiosk(), request("POST", "/api/v1/scans", kiosk(),
+                                         "Content-Type: application/json\r\nSec-Fetch-Site: cross-site\r\n", body))),
+      403);
   auto status = daemon_->client().Get("/api/v1/status");
   ASSERT_TRUE(status);
   EXPECT_EQ(json::parse(status->body)["station"]["state"], "idle") << "no scan was started by any of them";
@@ -174,13 +187,15 @@ TEST_F(DaemonUnderAttack, OtherHostsOriginsAndBodyTypesAreRefused) {
 
 TEST_F(DaemonUnderAttack, EveryAnswerCarriesTheSecurityHeaders) {
   httplib::Client c = daemon_->client();
-  for (const std::string& path : {std::string("/"), std::string("/app/main.js"), std::string("/api/v1/status"), std::string("/nothing")}) {
+  for (const std::string& path :
+       {std::string("/"), std::string("/app/main.js"), std::string("/api/v1/status"), std::string("/nothing")}) {
     auto response = c.Get(path);
     ASSERT_TRUE(response) << path;
     EXPECT_EQ(response->get_header_value("X-Content-Type-Options"), "nosniff") << path;
     EXPECT_EQ(response->get_header_value("Referrer-Policy"), "no-referrer") << path;
     EXPECT_EQ(response->get_header_value("X-Frame-Options"), "DENY") << path;
-    EXPECT_NE(response->get_header_value("Content-Security-Policy").find("frame-ancestors 'none'"), std::string::npos) << path;
+    EXPECT_NE(response->get_header_value("Content-Security-Policy").find("frame-ancestors 'none'"), std::string::npos)
+        << path;
   }
   auto page = c.Get("/");
   const std::string policy = page->get_header_value("Content-Security-Policy");
@@ -193,8 +208,9 @@ TEST_F(DaemonUnderAttack, OnlyTheUisOwnFilesAreServed) {
   httplib::Client c = daemon_->client();
   EXPECT_EQ(c.Get("/app/main.js")->status, 200);
   EXPECT_EQ(c.Get("/node_modules/three/build/three.module.js")->status, 200);
-  for (const char* path : {"/package.json", "/package-lock.json", "/tests/unit/idle_timer.test.mjs", "/node_modules/three/package.json",
-                           "/node_modules/.package-lock.json", "/CMakeLists.txt", "/../README.md", "/app/../package.json", "/styles"})
+  for (const char* path :
+       {"/package.json", "/package-lock.json", "/tests/unit/idle_timer.test.mjs", "/node_modules/three/package.json",
+        "/node_modules/.package-lock.json", "/CMakeLists.txt", "/../README.md", "/app/../package.json", "/styles"})
     EXPECT_EQ(c.Get(path)->status, 404) << path;
 }
 
@@ -267,14 +283,16 @@ TEST_F(DaemonUnderAttack, WrongTokensAreSlowedAndAudited) {
   httplib::Client c = daemon_->client();
   int refused = 0, locked = 0;
   for (int i = 0; i < 15; ++i) {
-    auto response = c.Get("/api/v1/operator/scans", authorization("guess-" + std::to_string(i) + "-of-the-operators-token"));
+    auto response =
+        c.Get("/api/v1/operator/scans", authorization("guess-" + std::to_string(i) + "-of-the-operators-token"));
     ASSERT_TRUE(response);
     refused += response->status == 401;
     locked += response->status == 429;
   }
   EXPECT_EQ(refused, 10);
   EXPECT_EQ(locked, 5);
-  EXPECT_EQ(c.Get("/api/v1/operator/scans", authorization(kOperatorToken))->status, 429) << "while locked, no token is looked at";
+  EXPECT_EQ(c.Get("/api/v1/operator/scans", authorization(kOperatorToken))->status, 429)
+      << "while locked, no token is looked at";
   EXPECT_EQ(auditEntries(dataFolder(), "token-refused"), 9u);
   EXPECT_EQ(auditEntries(dataFolder(), "tokens-locked"), 1u);
 }
@@ -302,7 +320,9 @@ TEST_F(DaemonUnderAttack, TheKioskKeepsAnsweringWhileTheNetworkListenerIsFlooded
   std::thread upload([&] {
     const int fd = connectFrom("127.0.0.250", links());
     if (fd < 0) return;
-    const std::string head = "POST /share/0123456789abcdef0123456789abcdef HTTP/1.1\r\nHost: booth.test\r\nTransfer-Encoding: chunked\r\n\r\n";
+    const std::string head =
+        "POST /share/0123456789abcdef0123456789abcdef HTTP/1.1\r\nHost: booth.test\r\nTransfer-Encoding: "
+        "chunked\r\n\r\n";
     ::send(fd, head.data(), head.size(), MSG_NOSIGNAL);
     const std::string chunk = "10000\r\n" + std::string(0x10000, 'x') + "\r\n";
     while (!stop && uploaded < (1ull << 30)) {
@@ -331,11 +351,12 @@ TEST_F(DaemonUnderAttack, TheKioskKeepsAnsweringWhileTheNetworkListenerIsFlooded
 
   std::ranges::sort(milliseconds);
   const double p50 = milliseconds[50], p99 = milliseconds[98], worst = milliseconds.back();
-  std::printf("kiosk status under attack: p50 %.1f ms, p99 %.1f ms, max %.1f ms (target: within 50 ms)%s\n", p50, p99, worst,
-              worst > 50 ? "  MISS" : "");
-  std::printf("upload sent before the listener closed it: %.1f MB of 1024; %zu of 200 slow connections made; "
-              "resident memory %zu -> %zu kB\n",
-              double(uploaded) / 1e6, slow.size(), residentBefore, residentAfter);
+  std::printf("kiosk status under attack: p50 %.1f ms, p99 %.1f ms, max %.1f ms (target: within 50 ms)%s\n", p50, p99,
+              worst, worst > 50 ? "  MISS" : "");
+  std::printf(
+      "upload sent before the listener closed it: %.1f MB of 1024; %zu of 200 slow connections made; "
+      "resident memory %zu -> %zu kB\n",
+      double(uploaded) / 1e6, slow.size(), residentBefore, residentAfter);
   // Not a timing assertion: the stall this guards against (the old server) was 15 s.
   EXPECT_LT(worst, 5000.0) << "the kiosk stalled";
   EXPECT_LT(uploaded.load(), 64ull << 20) << "the upload was read instead of refused";

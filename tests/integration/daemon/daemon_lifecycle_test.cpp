@@ -20,7 +20,8 @@ TEST_F(DaemonTest, ACrashDuringProcessingLosesOnlyThatScan) {
     ASSERT_EQ(events.waitForScanEnd(first.id)->data["state"], "ready");
     kept = first.id;
     keptGlb = daemon->client().Get("/api/v1/scans/" + kept + "/body.glb", authorization(first.token))->body;
-    keptMeasurements = daemon->client().Get("/api/v1/scans/" + kept + "/measurements", authorization(first.token))->body;
+    keptMeasurements =
+        daemon->client().Get("/api/v1/scans/" + kept + "/measurements", authorization(first.token))->body;
 
     const StartedScanResponse second = postScan(*daemon);
     interrupted = second.id;
@@ -92,17 +93,18 @@ TEST_F(DaemonTest, CustomerScansExpireAfterTheRetentionPeriod) {
   ASSERT_TRUE(deleted.has_value());
   EXPECT_EQ(deleted->data["by"], "retention");
   // Only once it was done: it was ready before it went.
-  EXPECT_TRUE(events.waitFor([&](const ReceivedEvent& e) { return e.data.value("id", "") == scan.id && e.data["state"] == "ready"; }));
+  EXPECT_TRUE(events.waitFor(
+      [&](const ReceivedEvent& e) { return e.data.value("id", "") == scan.id && e.data["state"] == "ready"; }));
   EXPECT_FALSE(fs::exists(dataFolder() / "scans" / scan.id));
   EXPECT_EQ(rowsOfScan(scan.id), 0u);
 }
 
 struct ConfigCase {
   const char* name;
-  std::string replace, with;            // in the valid config's text
-  std::vector<std::string> arguments;   // added to the command line
-  std::string message;                  // the one line must hold this
-  std::string token = kOperatorToken;   // in the operator's token file
+  std::string replace, with;           // in the valid config's text
+  std::vector<std::string> arguments;  // added to the command line
+  std::string message;                 // the one line must hold this
+  std::string token = kOperatorToken;  // in the operator's token file
 };
 using test::PrintTo;
 
@@ -133,16 +135,36 @@ INSTANTIATE_TEST_SUITE_P(
         ConfigCase{"UnknownKey", "[store]\n", "[store]\ncolour = \"blue\"\n", {}, "store.colour: unknown key"},
         ConfigCase{"UnknownSection", "[log]\n", "[logs]\n", {}, "logs: unknown section"},
         ConfigCase{"PortOutOfRange", "127.0.0.1:0", "127.0.0.1:70000", {}, "server.listen"},
-        ConfigCase{"RetentionNotANumber", "retention_seconds = 86400", "retention_seconds = \"a day\"", {},
+        ConfigCase{"RetentionNotANumber",
+                   "retention_seconds = 86400",
+                   "retention_seconds = \"a day\"",
+                   {},
                    "store.retention_seconds: expected an integer"},
-        ConfigCase{"ShortToken", "", "", {}, "access.operator_token_file: credential 'operator-token': the operator token is 5 characters long; it needs at least 32", "short"},
-        ConfigCase{"ShippedToken", "", "", {}, "words of the example shipped in the docs", "example-operator-token-replace-me-000000"},
-        ConfigCase{"TokenInTheConfig", "operator_token_file = ", "operator_token = \"a\"\n# ", {}, "access.operator_token: removed: the token is a secret"},
-        ConfigCase{"KioskOnTheNetwork", "127.0.0.1:0", "0.0.0.0:0", {}, "server.listen: 0.0.0.0 is not a loopback address"},
+        ConfigCase{"ShortToken",
+                   "",
+                   "",
+                   {},
+                   "access.operator_token_file: credential 'operator-token': the operator token is 5 characters long; "
+                   "it needs at least 32",
+                   "short"},
+        ConfigCase{"ShippedToken",
+                   "",
+                   "",
+                   {},
+                   "words of the example shipped in the docs",
+                   "example-operator-token-replace-me-000000"},
+        ConfigCase{"TokenInTheConfig",
+                   "operator_token_file = ",
+                   "operator_token = \"a\"\n# ",
+                   {},
+                   "access.operator_token: removed: the token is a secret"},
+        ConfigCase{
+            "KioskOnTheNetwork", "127.0.0.1:0", "0.0.0.0:0", {}, "server.listen: 0.0.0.0 is not a loopback address"},
         ConfigCase{"MissingBackend", "backend = ", "# backend = ", {}, "rig.backend: missing"},
         ConfigCase{"NotToml", "[server]", "[server", {}, "config.toml:1"},
         ConfigCase{"HardwareWithoutWiring", "", "", {"--rig", "hardware"}, "hardware:STATION_WIRING"},
-        ConfigCase{"HardwareNoWiring", "", "", {"--rig", "hardware:/nonexistent/station.toml"}, "/nonexistent/station.toml"},
+        ConfigCase{
+            "HardwareNoWiring", "", "", {"--rig", "hardware:/nonexistent/station.toml"}, "/nonexistent/station.toml"},
         ConfigCase{"NoRecording", "", "", {"--rig", "sim:/nonexistent/recording"}, "/nonexistent/recording"},
         ConfigCase{"BadListenOverride", "", "", {"--listen", "localhost"}, "--listen"}),
     test::CaseName());

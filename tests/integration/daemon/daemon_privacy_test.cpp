@@ -58,7 +58,8 @@ std::vector<fs::path> filesNotSealed(const fs::path& folder) {
 std::vector<fs::path> filesUnder(const fs::path& folder) {
   std::vector<fs::path> found;
   std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+  for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec))
     if (it->is_regular_file()) found.push_back(it->path());
   return found;
 }
@@ -100,13 +101,15 @@ TEST_F(DaemonPrivacy, TheRawFramesAreGoneOnceTheScanIsReady) {
   EXPECT_FALSE(fs::exists(folder / "recording"));
   EXPECT_EQ(filesNamed(dataFolder(), ".png"), std::vector<fs::path>{}) << "no frame anywhere in the data folder";
   EXPECT_EQ(filesNamed(dataFolder(), ".ply").size(), 1u) << "the body's mesh, not the capture's cloud";
-  EXPECT_EQ(filesUnder(workRoot()), std::vector<fs::path>{}) << "the work folder, in RAM, is empty once the scan is ready";
+  EXPECT_EQ(filesUnder(workRoot()), std::vector<fs::path>{})
+      << "the work folder, in RAM, is empty once the scan is ready";
   EXPECT_FALSE(fs::exists(dataFolder() / "work")) << "no work on the data folder's disk";
   auto scan = daemon_->client().Get("/api/v1/scans/" + scan_.id, customer());
   ASSERT_TRUE(scan);
   EXPECT_EQ(parse(scan)["keep_frames"], false);
   EXPECT_EQ(parse(scan)["consent"]["version"], "2026-12");
-  EXPECT_EQ(parse(scan)["consent"]["retention_seconds"], 86400) << "the station's retention, which the customer was shown";
+  EXPECT_EQ(parse(scan)["consent"]["retention_seconds"], 86400)
+      << "the station's retention, which the customer was shown";
   EXPECT_TRUE(conformsToApi("GET", "/api/v1/scans/{id}", scan->status, scan->body));
 }
 
@@ -131,8 +134,8 @@ TEST_F(DaemonPrivacy, EveryFileOfAReadyScanIsSealedAndTheApiServesItInPlain) {
 }
 
 TEST_F(DaemonPrivacy, ATestScanThatAskedKeepsItsFramesUntilItIsDeleted) {
-  auto started = daemon_->client().Post("/api/v1/operator/test-scan", authorization(kOperatorToken), R"({"keep_frames": true})",
-                                        "application/json");
+  auto started = daemon_->client().Post("/api/v1/operator/test-scan", authorization(kOperatorToken),
+                                        R"({"keep_frames": true})", "application/json");
   ASSERT_TRUE(started);
   ASSERT_EQ(started->status, 202) << started->body;
   const std::string id = parse(started)["scan"]["id"];
@@ -144,7 +147,8 @@ TEST_F(DaemonPrivacy, ATestScanThatAskedKeepsItsFramesUntilItIsDeleted) {
   EXPECT_EQ(filesHolding(recording, "\x89PNG"), std::vector<fs::path>{});
   const json audit = parse(daemon_->client().Get("/api/v1/operator/audit", authorization(kOperatorToken)));
   bool kept = false;
-  for (const json& entry : audit["entries"]) kept |= entry["action"] == "frames-kept" && entry["scan"] == id && entry["actor"] == "operator";
+  for (const json& entry : audit["entries"])
+    kept |= entry["action"] == "frames-kept" && entry["scan"] == id && entry["actor"] == "operator";
   EXPECT_TRUE(kept) << audit.dump();
 
   auto removed = daemon_->client().Delete("/api/v1/scans/" + id, authorization(kOperatorToken));
@@ -161,7 +165,8 @@ TEST_F(DaemonPrivacy, ADeleteDuringFiftyGarmentFitsLeavesNoByteOfTheScan) {
     const fs::path folder = dataFolder() / "scans" / scan.id;
     const std::string stature = statureOf(scan);
     ASSERT_GT(stature.size(), 4u) << "the test needs the stature's text";
-    ASSERT_EQ(filesHolding(dataFolder(), stature), std::vector<fs::path>{}) << "sealed: no file holds it even before the deletion";
+    ASSERT_EQ(filesHolding(dataFolder(), stature), std::vector<fs::path>{})
+        << "sealed: no file holds it even before the deletion";
     const std::string garments = "/api/v1/scans/" + scan.id + "/garments";
 
     // 50 fits asked for at once, each on a connection of its own; the DELETE once a few are made.
@@ -175,7 +180,8 @@ TEST_F(DaemonPrivacy, ADeleteDuringFiftyGarmentFitsLeavesNoByteOfTheScan) {
       });
     std::set<std::string> created;
     ASSERT_TRUE(events_->waitFor([&](const ReceivedEvent& e) {
-      if (e.type == "garment" && e.data["scan"] == scan.id && e.data["change"] == "created") created.insert(e.data["id"]);
+      if (e.type == "garment" && e.data["scan"] == scan.id && e.data["change"] == "created")
+        created.insert(e.data["id"]);
       return created.size() >= 2;
     })) << daemon_->log();
     auto removed = daemon_->client().Delete("/api/v1/scans/" + scan.id, authorization(scan.token));
@@ -198,7 +204,8 @@ TEST_F(DaemonPrivacy, ADeleteDuringFiftyGarmentFitsLeavesNoByteOfTheScan) {
     EXPECT_TRUE(halfWritten().empty()) << "round " << round;
     EXPECT_EQ(filesUnder(workRoot()), std::vector<fs::path>{}) << "round " << round;
     EXPECT_EQ(filesHolding(dataFolder(), scan.id), std::vector<fs::path>{}) << "round " << round << ": the scan's id";
-    EXPECT_EQ(filesHolding(dataFolder(), stature), std::vector<fs::path>{}) << "round " << round << ": its stature, " << stature;
+    EXPECT_EQ(filesHolding(dataFolder(), stature), std::vector<fs::path>{})
+        << "round " << round << ": its stature, " << stature;
   }
   EXPECT_EQ(daemon_->stop(SIGTERM), 0) << daemon_->log();
 }

@@ -55,8 +55,9 @@ class DaemonRequests : public DaemonTest {
 
 TEST_F(DaemonRequests, MalformedBodiesAreRefusedWithTheReason) {
   httplib::Client c = client();
-  for (const char* body : {"{\"consent\": tru", "[1, 2]", "", "\"consent\"", R"({"consent": "yes"})", R"({"consent": 1})",
-                           R"({"consent": true})", R"({"consent": true, "consent_version": ""})", R"({"consent": true, "padding": 1})"}) {
+  for (const char* body :
+       {"{\"consent\": tru", "[1, 2]", "", "\"consent\"", R"({"consent": "yes"})", R"({"consent": 1})",
+        R"({"consent": true})", R"({"consent": true, "consent_version": ""})", R"({"consent": true, "padding": 1})"}) {
     auto response = c.Post("/api/v1/scans", body, "application/json");
     EXPECT_EQ(errorOf(response), "400 bad_request") << body;
     if (response) {
@@ -77,8 +78,8 @@ TEST_F(DaemonRequests, AnOversizedBodyIs413) {
   auto response = client().Post("/api/v1/scans", huge, "application/json");
   EXPECT_EQ(errorOf(response), "413 payload_too_large");
   if (response) {
-      EXPECT_TRUE(conformsToApi("POST", "/api/v1/scans", 413, response->body));
-    }
+    EXPECT_TRUE(conformsToApi("POST", "/api/v1/scans", 413, response->body));
+  }
 }
 
 TEST_F(DaemonRequests, UnknownPathsAndIdsAre404AndOtherMethods405) {
@@ -90,8 +91,8 @@ TEST_F(DaemonRequests, UnknownPathsAndIdsAre404AndOtherMethods405) {
   auto put = c.Put("/api/v1/scans", "{}", "application/json");
   EXPECT_EQ(errorOf(put), "405 method_not_allowed");
   if (put) {
-      EXPECT_EQ(put->get_header_value("Allow"), "POST");
-    }
+    EXPECT_EQ(put->get_header_value("Allow"), "POST");
+  }
   EXPECT_EQ(errorOf(c.Delete("/api/v1/status")), "405 method_not_allowed");
   EXPECT_EQ(errorOf(c.Post("/api/v1/scans/0123456789abcdef0123456789abcdef", "{}", "application/json")),
             "405 method_not_allowed");
@@ -142,9 +143,11 @@ TEST_F(DaemonRequests, OperatorEndpointsNeedTheOperatorsToken) {
   EventStream events(daemon_->port());
   ASSERT_TRUE(events.open());
   const StartedScanResponse scan = postScan(*daemon_);
-  for (const auto& [method, path] : std::vector<std::pair<std::string, std::string>>{
-           {"GET", "/api/v1/operator/scans"}, {"DELETE", "/api/v1/operator/scans"},
-           {"POST", "/api/v1/operator/test-scan"}, {"GET", "/api/v1/operator/audit"}}) {
+  for (const auto& [method, path] :
+       std::vector<std::pair<std::string, std::string>>{{"GET", "/api/v1/operator/scans"},
+                                                        {"DELETE", "/api/v1/operator/scans"},
+                                                        {"POST", "/api/v1/operator/test-scan"},
+                                                        {"GET", "/api/v1/operator/audit"}}) {
     auto send = [&](const httplib::Headers& headers) {
       if (method == "GET") return c.Get(path, headers);
       if (method == "DELETE") return c.Delete(path, headers);
@@ -186,8 +189,8 @@ TEST_F(DaemonRequests, ACustomerReadsAndDeletesOnlyItsOwnScan) {
   ASSERT_TRUE(events.waitForScanEnd(other));
 
   httplib::Client c = client();
-  for (const std::string& path : {"/api/v1/scans/" + other, "/api/v1/scans/" + other + "/measurements",
-                                  "/api/v1/scans/" + other + "/body.glb"}) {
+  for (const std::string& path :
+       {"/api/v1/scans/" + other, "/api/v1/scans/" + other + "/measurements", "/api/v1/scans/" + other + "/body.glb"}) {
     EXPECT_EQ(errorOf(c.Get(path, authorization(mine.token))), "403 forbidden") << path;
     EXPECT_EQ(errorOf(c.Get(path)), "401 unauthorized") << path;
   }

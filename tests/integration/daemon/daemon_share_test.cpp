@@ -77,8 +77,11 @@ TEST_F(DaemonShares, ALinkOpensTheScansDownloadsAndNothingElse) {
   EXPECT_NE(page->get_header_value("Content-Security-Policy").find("default-src 'none'"), std::string::npos);
   EXPECT_EQ(page->body.find(dataFolder().string()), std::string::npos) << "no server path on the page";
   // Each file as the customer's token gets it, as a download.
-  for (const auto& [file, own] : std::vector<std::pair<std::string, std::string>>{
-           {"scene.glb", "scene.glb"}, {"scene.obj", "scene.obj"}, {"scene.mtl", "scene.mtl"}, {"measurements.json", "measurements"}}) {
+  for (const auto& [file, own] :
+       std::vector<std::pair<std::string, std::string>>{{"scene.glb", "scene.glb"},
+                                                        {"scene.obj", "scene.obj"},
+                                                        {"scene.mtl", "scene.mtl"},
+                                                        {"measurements.json", "measurements"}}) {
     EXPECT_NE(page->body.find("href=\"" + link + "/" + file + "\""), std::string::npos) << file;
     auto shared = p.Get(link + "/" + file);
     ASSERT_TRUE(shared);
@@ -92,15 +95,17 @@ TEST_F(DaemonShares, ALinkOpensTheScansDownloadsAndNothingElse) {
   EXPECT_EQ(p.Get(link + "/scene.glb")->body.substr(0, 4), "glTF");
   // The kiosk's listener has no links, and the links' listener nothing else.
   EXPECT_EQ(c.Get(link)->status, 404);
-  for (const std::string& path : {std::string("/"), std::string("/app/main.js"), std::string("/api/v1/status"), "/api/v1/scans/" + scan_.id}) {
+  for (const std::string& path :
+       {std::string("/"), std::string("/app/main.js"), std::string("/api/v1/status"), "/api/v1/scans/" + scan_.id}) {
     auto none = p.Get(path, customer());
     ASSERT_TRUE(none);
     EXPECT_EQ(none->status, 404) << path;
     EXPECT_EQ(none->body.find("\"state\""), std::string::npos) << path << ": " << none->body;
   }
   // Nor does anything answer behind a path that starts as a link's.
-  for (const std::string& trick : std::vector<std::string>{link + "/../../../api/v1/scans/" + scan_.id, "/share/%2e%2e/api/v1/status",
-                                                           "/share/x/..%2F..%2Fapi/v1/status", "/share/" + scan_.token, "/share/%FF/x"}) {
+  for (const std::string& trick :
+       std::vector<std::string>{link + "/../../../api/v1/scans/" + scan_.id, "/share/%2e%2e/api/v1/status",
+                                "/share/x/..%2F..%2Fapi/v1/status", "/share/" + scan_.token, "/share/%FF/x"}) {
     auto refused = p.Get(trick, customer());
     ASSERT_TRUE(refused) << trick;
     EXPECT_EQ(refused->status, 404) << trick;
@@ -150,7 +155,8 @@ TEST_F(DaemonShares, ALinkThatOpensNothingSaysSoOnAPage) {
   httplib::Client p = phone();
   const std::string link = newLink();
   ASSERT_FALSE(link.empty());
-  for (const std::string& path : {std::string("/share/0123456789abcdef0123456789abcdef"), std::string("/share/x/scene.glb")}) {
+  for (const std::string& path :
+       {std::string("/share/0123456789abcdef0123456789abcdef"), std::string("/share/x/scene.glb")}) {
     auto none = p.Get(path);
     ASSERT_TRUE(none);
     EXPECT_EQ(none->status, 404) << path;
@@ -181,10 +187,11 @@ TEST_F(DaemonSharesBriefly, ALinkSaysHowLongItWorks) {
   ASSERT_TRUE(share && share->status == 201);
   EXPECT_EQ(parse(share)["link_seconds"], 30);
   const json link = parse(share);
-  EXPECT_NEAR(double(link["expires_at_ms"].get<std::int64_t>() - std::chrono::duration_cast<std::chrono::milliseconds>(
-                                                                     std::chrono::system_clock::now().time_since_epoch())
-                                                                     .count()),
-              30'000.0, 5'000.0);
+  EXPECT_NEAR(
+      double(link["expires_at_ms"].get<std::int64_t>() -
+             std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+                 .count()),
+      30'000.0, 5'000.0);
   auto page = phone().Get(pathOf(link["url"]));
   ASSERT_TRUE(page);
   // 30 s, less the moment it took to ask.
@@ -199,9 +206,10 @@ struct TlsFiles {
 };
 std::optional<TlsFiles> makeCertificate(const std::filesystem::path& folder) {
   TlsFiles files{folder / "booth.crt", folder / "booth.key"};
-  const std::string command = "openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes -days 2 -subj /CN=booth.test "
-                              "-addext subjectAltName=DNS:booth.test -keyout " + files.key.string() + " -out " +
-                              files.certificate.string() + " >/dev/null 2>&1";
+  const std::string command =
+      "openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes -days 2 -subj /CN=booth.test "
+      "-addext subjectAltName=DNS:booth.test -keyout " +
+      files.key.string() + " -out " + files.certificate.string() + " >/dev/null 2>&1";
   if (std::system(command.c_str()) != 0) return std::nullopt;
   std::filesystem::permissions(files.key, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
   return files;
@@ -220,7 +228,8 @@ TEST_F(DaemonTest, OnTheNetworkLinksAreServedOverTlsOnly) {
   const StartedScanResponse scan = postScan(*daemon);
   EventStream events(daemon->port());
   ASSERT_TRUE(events.waitForScanEnd(scan.id));
-  auto share = daemon->client().Post("/api/v1/scans/" + scan.id + "/share", authorization(scan.token), "", "application/json");
+  auto share =
+      daemon->client().Post("/api/v1/scans/" + scan.id + "/share", authorization(scan.token), "", "application/json");
   ASSERT_TRUE(share && share->status == 201) << (share ? share->body : "no response");
   const std::string link = pathOf(parse(share)["url"]);
 

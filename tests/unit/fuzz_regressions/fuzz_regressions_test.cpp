@@ -85,7 +85,8 @@ TEST(FuzzInputs, EveryCorpusRegressionAndDictionaryIsNamedAfterATarget) {
   for (const char* kind : {"corpus", "regressions"})
     for (const auto& entry : fs::directory_iterator(kFuzz / kind)) {
       if (entry.is_directory()) {
-        EXPECT_TRUE(isTarget(entry.path().filename().string())) << entry.path() << " is not a target of fuzz/targets.cpp";
+        EXPECT_TRUE(isTarget(entry.path().filename().string()))
+            << entry.path() << " is not a target of fuzz/targets.cpp";
       }
     }
   for (const auto& entry : fs::directory_iterator(kFuzz / "dict"))

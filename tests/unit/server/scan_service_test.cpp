@@ -112,14 +112,15 @@ class ScanServiceTest : public ::testing::Test {
 };
 
 TEST_F(ScanServiceTest, TheSweepDeletesEveryExpiredScanItCanAndCountsTheOneItCannot) {
-  const std::string first = std::string(31, '0') + "1", held = std::string(31, '0') + "2", last = std::string(31, '0') + "3",
-                    fresh = std::string(31, '0') + "4";
+  const std::string first = std::string(31, '0') + "1", held = std::string(31, '0') + "2",
+                    last = std::string(31, '0') + "3", fresh = std::string(31, '0') + "4";
   addScan(first, 3);
   addScan(held, 2);
   addScan(last, 1);
   addScan(fresh, 0);
   // The held scan's row cannot be deleted (as if its page could not be written).
-  sql("CREATE TRIGGER held BEFORE DELETE ON scans WHEN old.id = '" + held + "' BEGIN SELECT RAISE(ABORT, 'held for the test'); END");
+  sql("CREATE TRIGGER held BEFORE DELETE ON scans WHEN old.id = '" + held +
+      "' BEGIN SELECT RAISE(ABORT, 'held for the test'); END");
   auto swept = service_->removeExpired();
   ASSERT_TRUE(swept) << swept.error().message;
   EXPECT_EQ(swept->removed, 2u);
@@ -146,7 +147,8 @@ TEST_F(ScanServiceTest, TheSweepDeletesEveryExpiredScanItCanAndCountsTheOneItCan
 TEST_F(ScanServiceTest, ADeletionWhoseAuditEntryCannotBeWrittenStillSucceeds) {
   const std::string id = std::string(31, '0') + "5";
   addScan(id, 0);
-  sql("CREATE TRIGGER full BEFORE INSERT ON audit WHEN new.action = 'scan-deleted' BEGIN SELECT RAISE(ABORT, 'audit full'); END");
+  sql("CREATE TRIGGER full BEFORE INSERT ON audit WHEN new.action = 'scan-deleted' BEGIN SELECT RAISE(ABORT, 'audit "
+      "full'); END");
   EXPECT_TRUE(service_->remove(id, "customer"));
   EXPECT_FALSE(exists(id));
   EXPECT_FALSE(fs::exists(store_->scanFolder(id)));
@@ -189,7 +191,8 @@ TEST_F(ScanServiceTest, ACustomerScanWithoutItsConsentOrAskingToKeepFramesIsRefu
   EXPECT_TRUE(test::failsWith(service_->start(untimed, "customer"), ErrorCode::InvalidInput, {"when"}));
   ScanRequest keeping = customer(false);
   keeping.keepFrames = true;
-  EXPECT_TRUE(test::failsWith(service_->start(keeping, "customer"), ErrorCode::InvalidInput, {"keep_frames", "field-recording consent"}));
+  EXPECT_TRUE(test::failsWith(service_->start(keeping, "customer"), ErrorCode::InvalidInput,
+                              {"keep_frames", "field-recording consent"}));
   EXPECT_TRUE(store_->listScans()->empty()) << "a refused scan leaves no row";
 }
 

@@ -28,7 +28,7 @@ constexpr std::string_view kScanA = "0123456789abcdef0123456789abcdef";
 constexpr std::string_view kScanB = "fedcba9876543210fedcba9876543210";
 constexpr std::string_view kContext = "0123456789abcdef0123456789abcdef/body.glb";
 constexpr std::size_t kChunk = kSealedChunkBytes;
-constexpr std::size_t kFileHeader = 30;  // "SSENC1" + the secretstream header
+constexpr std::size_t kFileHeader = 30;        // "SSENC1" + the secretstream header
 constexpr std::size_t kChunkFraming = 4 + 17;  // length + secretstream's tag and MAC
 
 SecretKey newKey() {
@@ -176,15 +176,18 @@ TEST(WrappedScanKey, EveryChangedByteAndEveryCutIsRefused) {
   EXPECT_TRUE(failsWith(unwrapScanKey(station, longer, kScanA), ErrorCode::Corrupt, {"74 bytes", "is 73"}));
   auto later = *wrapped;
   later[0] = std::byte{2};
-  EXPECT_TRUE(failsWith(unwrapScanKey(station, later, kScanA), ErrorCode::Unsupported, {"version 2", "reads version 1"}));
+  EXPECT_TRUE(
+      failsWith(unwrapScanKey(station, later, kScanA), ErrorCode::Unsupported, {"version 2", "reads version 1"}));
 }
 
 // ---- file contexts ----
 
 TEST(FileContext, NamesTheScanAndTheFileInItsFolder) {
   EXPECT_EQ(fileContext(kScanA, "body.glb").value(), std::string(kScanA) + "/body.glb");
-  EXPECT_EQ(fileContext("s", "garments/00000000000000aa.2/garment.glb").value(), "s/garments/00000000000000aa.2/garment.glb");
-  EXPECT_EQ(fileContext("s", "./body//x/../measurements.json").value(), "s/body/measurements.json") << "one name per file";
+  EXPECT_EQ(fileContext("s", "garments/00000000000000aa.2/garment.glb").value(),
+            "s/garments/00000000000000aa.2/garment.glb");
+  EXPECT_EQ(fileContext("s", "./body//x/../measurements.json").value(), "s/body/measurements.json")
+      << "one name per file";
 
   for (const auto& [scan, path, why] : std::vector<std::tuple<std::string, std::string, std::string>>{
            {"", "body.glb", "scan id is empty"},
@@ -307,7 +310,8 @@ TEST_F(SealedTampering, BytesAfterTheFinalChunkAreRefused) {
   EXPECT_TRUE(refused(longer, ErrorCode::Corrupt, {"chunk 3", "is the final chunk, but 1 byte follows it"}));
   auto twice = sealed;
   twice.insert(twice.end(), sealed.begin() + long(chunkOffset(3)), sealed.end());  // the final chunk again
-  EXPECT_TRUE(refused(twice, ErrorCode::Corrupt, {"but " + std::to_string(sealed.size() - chunkOffset(3)) + " bytes follow it"}));
+  EXPECT_TRUE(refused(twice, ErrorCode::Corrupt,
+                      {"but " + std::to_string(sealed.size() - chunkOffset(3)) + " bytes follow it"}));
 }
 
 TEST_F(SealedTampering, ReorderedDroppedOrSplicedChunksAreRefused) {
@@ -327,7 +331,8 @@ TEST_F(SealedTampering, ReorderedDroppedOrSplicedChunksAreRefused) {
 
   // The same chunk of another file of the same key and context.
   const auto other = sealOrThrow(key, kContext, plainBytes(plain.size(), 2));
-  EXPECT_TRUE(refused(replaceChunk(sealed, 2, chunk(other, 2)), ErrorCode::Corrupt, {"chunk 2", "does not authenticate"}));
+  EXPECT_TRUE(
+      refused(replaceChunk(sealed, 2, chunk(other, 2)), ErrorCode::Corrupt, {"chunk 2", "does not authenticate"}));
   auto otherHeader = sealed;
   std::copy(other.begin(), other.begin() + long(kFileHeader), otherHeader.begin());
   EXPECT_TRUE(refused(otherHeader, ErrorCode::Corrupt, {"chunk 0", "does not authenticate"}));
@@ -397,7 +402,8 @@ TEST(SealedFile, IsWrittenAtomicallyAndReadBackWholeOrInChunks) {
   const fs::path path = folder.path() / "body.glb";
   const auto plain = plainBytes(2 * kChunk + 5);
   ASSERT_TRUE(sealFileAtomically(path, key, kContext, plain));
-  EXPECT_EQ(std::distance(fs::directory_iterator(folder.path()), fs::directory_iterator()), 1) << "no staging file left";
+  EXPECT_EQ(std::distance(fs::directory_iterator(folder.path()), fs::directory_iterator()), 1)
+      << "no staging file left";
   EXPECT_EQ(fs::file_size(path), sealedSize(plain.size()));
 
   const auto opened = openFile(path, key, kContext);
@@ -411,7 +417,8 @@ TEST(SealedFile, IsWrittenAtomicallyAndReadBackWholeOrInChunks) {
   EXPECT_TRUE(streamed == plain);
 
   const std::string other = fileContext(kScanA, "cloud.ply").value();
-  EXPECT_TRUE(failsWith(openFile(path, key, other), ErrorCode::Corrupt, {path.string(), "sealed file " + other, "chunk 0"}));
+  EXPECT_TRUE(
+      failsWith(openFile(path, key, other), ErrorCode::Corrupt, {path.string(), "sealed file " + other, "chunk 0"}));
   EXPECT_TRUE(failsWith(openFileStream(path, key, other, [](std::span<const std::byte>) -> Status { return {}; }),
                         ErrorCode::Corrupt, {path.string(), "chunk 0"}));
   EXPECT_TRUE(failsWith(openFile(folder.path() / "missing.glb", key, kContext), ErrorCode::NotFound, {"missing.glb"}));

@@ -39,7 +39,8 @@ TEST(ShareLinks, AnUnknownOrAlteredSecretOpensNothing) {
   const ShareLink link = links.issue("scan-a");
   std::string altered = link.token;
   altered[0] = altered[0] == '0' ? '1' : '0';
-  for (const std::string& token : {altered, link.token.substr(1), link.token + "0", std::string(), std::string("../scan-a")})
+  for (const std::string& token :
+       {altered, link.token.substr(1), link.token + "0", std::string(), std::string("../scan-a")})
     EXPECT_FALSE(links.open(token)) << "'" << token << "'";
 }
 
@@ -72,7 +73,8 @@ TEST(SharePage, ItsPolicyAllowsItsOwnStyleAndNoScript) {
   const SharePageText page = sharePage("/share/abc", std::chrono::seconds(60));
   const std::size_t open = page.html.find("<style>") + 7;
   const std::string style = page.html.substr(open, page.html.find("</style>") - open);
-  EXPECT_NE(page.contentSecurityPolicy.find("style-src " + cspHashSource(style)), std::string::npos) << page.contentSecurityPolicy;
+  EXPECT_NE(page.contentSecurityPolicy.find("style-src " + cspHashSource(style)), std::string::npos)
+      << page.contentSecurityPolicy;
   EXPECT_NE(page.contentSecurityPolicy.find("default-src 'none'"), std::string::npos);
   EXPECT_EQ(page.contentSecurityPolicy.find("script-src"), std::string::npos) << "no script, so none allowed";
   EXPECT_EQ(page.html.find("<script"), std::string::npos);

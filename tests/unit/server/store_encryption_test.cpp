@@ -19,8 +19,8 @@ namespace scanstation::server {
 namespace {
 
 namespace fs = std::filesystem;
-using test::TempFolder;
 using test::readyScan;
+using test::TempFolder;
 
 constexpr const char* kScan = "5ca77e5ca77e5ca77e5ca77e5ca77e01";
 constexpr const char* kOther = "5ca77e5ca77e5ca77e5ca77e5ca77e02";
@@ -113,7 +113,8 @@ TEST_F(StoreEncryption, AFileCopiedToAnotherScanOrRenamedDoesNotOpen) {
 TEST_F(StoreEncryption, WithItsWrappedKeyDestroyedAScansFilesDoNotOpen) {
   addScan(kScan);
   sql(std::string("UPDATE scans SET wrapped_key = NULL WHERE id = '") + kScan + "'");
-  EXPECT_TRUE(test::failsWith(store_->readScanFile(kScan, "body.glb"), ErrorCode::Corrupt, {kScan, "key was destroyed"}));
+  EXPECT_TRUE(
+      test::failsWith(store_->readScanFile(kScan, "body.glb"), ErrorCode::Corrupt, {kScan, "key was destroyed"}));
   EXPECT_TRUE(test::failsWith(store_->openScanFolder(kScan, "body"), ErrorCode::Corrupt, {kScan}));
   // At the next start that is a deletion a crash interrupted: it is finished.
   open();
@@ -139,7 +140,8 @@ TEST_F(StoreEncryption, ADeletionLeavesNoCopyOfTheWrappedKey) {
   ASSERT_TRUE(store_->deleteScan(kScan));
   const std::string needle(reinterpret_cast<const char*>(wrapped.data()), wrapped.size());
   for (const char* name : {"scans.db", "scans.db-wal"})
-    EXPECT_EQ(contentOf(data() / name).find(needle), std::string::npos) << name << " still holds the deleted scan's key";
+    EXPECT_EQ(contentOf(data() / name).find(needle), std::string::npos)
+        << name << " still holds the deleted scan's key";
 }
 
 TEST_F(StoreEncryption, AStoreOpenedWithAnotherStationKeyIsRefusedClearly) {
@@ -176,7 +178,7 @@ TEST_F(StoreEncryption, AStoreOfSchemaFiveHasItsFilesSealedInPlace) {
 }
 
 TEST_F(StoreEncryption, TheWorkFolderIsInRamAndEmptiedAtOpen) {
-  struct statfs filesystem{};
+  struct statfs filesystem {};
   ASSERT_EQ(::statfs(store_->workPath().c_str(), &filesystem), 0);
   EXPECT_TRUE(filesystem.f_type == TMPFS_MAGIC || filesystem.f_type == RAMFS_MAGIC);
   EXPECT_FALSE(store_->workPath().string().starts_with(data().string())) << "plaintext never on the data folder's disk";
@@ -193,14 +195,16 @@ TEST_F(StoreEncryption, AWorkFolderOnADiskIsRefusedNamingIt) {
   store_.reset();
   const fs::path disk = temp_.path() / "on-disk";
   auto refused = Store::open(temp_.path() / "other", {test::testStationKey(), disk});
-  EXPECT_TRUE(test::failsWith(refused, ErrorCode::InvalidInput, {disk.string(), "not on tmpfs or ramfs", "[store] work"}));
+  EXPECT_TRUE(
+      test::failsWith(refused, ErrorCode::InvalidInput, {disk.string(), "not on tmpfs or ramfs", "[store] work"}));
 }
 
 TEST_F(StoreEncryption, NothingIsKeptForAScanBeingDeletedOrGone) {
   auto work = store_->workFolder();
   ASSERT_TRUE(work);
   ASSERT_TRUE(writeFileAtomically(work->path() / "body.glb", kGlb));
-  EXPECT_TRUE(test::failsWith(store_->moveIntoScan(kScan, work->path() / "body.glb", "body.glb"), ErrorCode::NotFound, {kScan}));
+  EXPECT_TRUE(test::failsWith(store_->moveIntoScan(kScan, work->path() / "body.glb", "body.glb"), ErrorCode::NotFound,
+                              {kScan}));
   EXPECT_TRUE(fs::exists(work->path() / "body.glb")) << "refused: it stays where it was";
   EXPECT_FALSE(fs::exists(folderOf(kScan)));
 }

@@ -13,25 +13,25 @@
 #include <fstream>
 #include <thread>
 
+#include "files_holding.hpp"
 #include "scanstation/server/store.hpp"
 #include "test_recording.hpp"
-#include "files_holding.hpp"
 #include "test_store.hpp"
 
 namespace scanstation::server {
 namespace {
 
 namespace fs = std::filesystem;
-using test::TempFolder;
-using test::readyScan;
 using test::filesHolding;
+using test::readyScan;
+using test::TempFolder;
 
 constexpr const char* kScan = "5ca77e5ca77e5ca77e5ca77e5ca77e01";
 // A measurement as a body's files hold it: its exact text must be nowhere once the scan is gone.
 constexpr const char* kStature = "1734.261";
 
 mode_t modeOf(const fs::path& path) {
-  struct stat info{};
+  struct stat info {};
   EXPECT_EQ(::stat(path.c_str(), &info), 0) << path;
   return info.st_mode & 07777;
 }
@@ -47,7 +47,6 @@ void runSql(const fs::path& database, const std::string& sql) {
 
 class StorePrivacy : public test::StoreTest {
  protected:
-
   // A complete folder in a work folder, holding `text` in body/measurements.json.
   fs::path completeFolder(const TemporaryDirectory& work, const std::string& name, const std::string& text) const {
     auto staging = StagingDirectory::create(work.path() / name);
@@ -100,7 +99,8 @@ TEST_F(StorePrivacy, ADeletedScanLeavesNoReadableByteInAnyFileOfTheDataFolder) {
   ASSERT_TRUE(store_->audit({unixMillisecondsNow(), "customer", "scan-created", kScan, "customer"}));
   auto work = store_->workFolder();
   ASSERT_TRUE(work);
-  ASSERT_TRUE(store_->moveIntoScan(kScan, completeFolder(*work, "body", std::string(R"({"stature": )") + kStature + "}"), "body"));
+  ASSERT_TRUE(store_->moveIntoScan(
+      kScan, completeFolder(*work, "body", std::string(R"({"stature": )") + kStature + "}"), "body"));
   ASSERT_TRUE(commitGarment(kScan, "00000000000000aa", kStature));
   // Another customer's scan stays, byte for byte.
   const std::string other = "0000000000000000000000000000beef";
@@ -167,7 +167,8 @@ TEST_F(StorePrivacy, AMoveIntoAScanThatIsNotThereLeavesWhatWasToMove) {
   ASSERT_TRUE(store_->insertScan(readyScan(kScan), std::nullopt));
   ASSERT_TRUE(store_->moveIntoScan(kScan, body, "body"));
   const fs::path again = completeFolder(*work, "body", "{}");
-  EXPECT_TRUE(test::failsWith(store_->moveIntoScan(kScan, again, "body"), ErrorCode::InvalidState, {"body", "already there"}));
+  EXPECT_TRUE(
+      test::failsWith(store_->moveIntoScan(kScan, again, "body"), ErrorCode::InvalidState, {"body", "already there"}));
 }
 
 TEST_F(StorePrivacy, AnAuditEntryOfAScanThatIsGoneNeverNamesIt) {
@@ -208,13 +209,16 @@ TEST_F(StorePrivacy, AScansConsentIsKeptWithItAndShown) {
   EXPECT_TRUE((*found)->consent.fieldRecording);
   EXPECT_TRUE((*found)->keepFrames);
   const nlohmann::json shown = scanToJson(**found);
-  EXPECT_EQ(shown["consent"], (nlohmann::json{{"version", "2026-12"}, {"retention_seconds", 3600},
-                                              {"at", "2026-01-01T00:00:00.123Z"}, {"field_recording", true}}));
+  EXPECT_EQ(shown["consent"], (nlohmann::json{{"version", "2026-12"},
+                                              {"retention_seconds", 3600},
+                                              {"at", "2026-01-01T00:00:00.123Z"},
+                                              {"field_recording", true}}));
   EXPECT_EQ(shown["keep_frames"], true);
   ScanRecord unrecorded = readyScan("x");
   unrecorded.consent = {};
-  EXPECT_EQ(scanToJson(unrecorded)["consent"], (nlohmann::json{{"version", nullptr}, {"retention_seconds", nullptr},
-                                                               {"at", nullptr}, {"field_recording", false}}));
+  EXPECT_EQ(scanToJson(unrecorded)["consent"],
+            (nlohmann::json{
+                {"version", nullptr}, {"retention_seconds", nullptr}, {"at", nullptr}, {"field_recording", false}}));
 }
 
 // scans.db as today's daemon (schema 4) leaves it: a customer scan, a test scan, and the audit

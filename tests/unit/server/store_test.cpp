@@ -25,15 +25,20 @@ void writeOldDatabase(const std::filesystem::path& dataFolder, int schema) {
     CREATE TABLE scans (id TEXT PRIMARY KEY, kind TEXT NOT NULL, state TEXT NOT NULL, stage TEXT NOT NULL DEFAULT '',
                         progress REAL NOT NULL DEFAULT 0, failure TEXT NOT NULL DEFAULT '', created_at_ms INTEGER NOT NULL,
                         updated_at_ms INTEGER NOT NULL);
-    PRAGMA user_version=)sql") + std::to_string(schema) + R"sql(;
-    INSERT INTO scans VALUES (')sql" + kScan + R"sql(', 'customer', 'ready', 'body', 1, '', 1, 2);
-  )sql" + (schema < 2 ? "" : std::string(R"sql(
+    PRAGMA user_version=)sql") +
+                          std::to_string(schema) + R"sql(;
+    INSERT INTO scans VALUES (')sql" +
+                          kScan + R"sql(', 'customer', 'ready', 'body', 1, '', 1, 2);
+  )sql" +
+                          (schema < 2 ? ""
+                                      : std::string(R"sql(
     CREATE TABLE garments (id TEXT PRIMARY KEY, scan_id TEXT NOT NULL REFERENCES scans(id) ON DELETE CASCADE, pattern TEXT NOT NULL,
                            parameters TEXT NOT NULL, over TEXT NOT NULL DEFAULT '', revision INTEGER NOT NULL,
                            created_at_ms INTEGER NOT NULL, updated_at_ms INTEGER NOT NULL)sql") +
-                          (schema >= 3 ? ", sketch TEXT NOT NULL DEFAULT ''" : "") + R"sql();
+                                            (schema >= 3 ? ", sketch TEXT NOT NULL DEFAULT ''" : "") + R"sql();
     INSERT INTO garments (id, scan_id, pattern, parameters, over, revision, created_at_ms, updated_at_ms)
-      VALUES ('00000000000000aa', ')sql" + kScan + R"sql(', 't_shirt', '{"ease": 20}', '', 1, 3, 3);
+      VALUES ('00000000000000aa', ')sql" + kScan +
+                                            R"sql(', 't_shirt', '{"ease": 20}', '', 1, 3, 3);
   )sql");
   char* message = nullptr;
   EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &message), SQLITE_OK) << (message ? message : "");
@@ -73,8 +78,9 @@ TEST_P(OldStore, OpensAndKeepsItsGarmentsThenSketchedGarmentsOutlinesAndColours)
     EXPECT_EQ((*old)->colour, "") << "in its pattern's own colour";
   }
 
-  GarmentRow skirt{"00000000000000bb", kScan, "sketched_skirt", R"({"density": 2, "tension": 0.8})", "", 1, 4, 4,
-                   R"({"category": "skirt"})", "#aa0000"};
+  GarmentRow skirt{
+      "00000000000000bb",         kScan,    "sketched_skirt", R"({"density": 2, "tension": 0.8})", "", 1, 4, 4,
+      R"({"category": "skirt"})", "#aa0000"};
   ASSERT_TRUE(commitGarment(**store, skirt, std::nullopt));
   GarmentRow changed = skirt;
   changed.sketch = R"({"category": "skirt", "tension": 0.5})";
@@ -99,7 +105,9 @@ TEST_P(OldStore, OpensAndKeepsItsGarmentsThenSketchedGarmentsOutlinesAndColours)
   EXPECT_EQ((*(*again)->findGarment(kScan, "00000000000000bb"))->colour, "#00aa00");
 }
 
-INSTANTIATE_TEST_SUITE_P(Schemas, OldStore, testing::Values(1, 2, 3), [](const testing::TestParamInfo<int>& schema) { return "schema" + std::to_string(schema.param); });
+INSTANTIATE_TEST_SUITE_P(Schemas, OldStore, testing::Values(1, 2, 3), [](const testing::TestParamInfo<int>& schema) {
+  return "schema" + std::to_string(schema.param);
+});
 
 }  // namespace
 }  // namespace scanstation::server

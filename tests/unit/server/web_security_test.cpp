@@ -27,15 +27,17 @@ std::string refusal(const std::optional<HttpError>& error) {
 TEST(KioskRequests, AnswerTheStationsOwnHostOnly) {
   for (const char* host : {"127.0.0.1:8080", "localhost:8080", "[::1]:8080", "127.0.0.2:8080"})
     EXPECT_EQ(refusal(checkKioskRequest(kioskRequest("GET", {{"host", host}}), 8080)), "allowed") << host;
-  for (const char* host : {"attacker.example:8080", "127.0.0.1:8081", "127.0.0.1", "127.attacker.example:8080", "[::1", "127.0.0.1:0",
-                           "localhost:80800", "192.168.1.20:8080"})
+  for (const char* host : {"attacker.example:8080", "127.0.0.1:8081", "127.0.0.1", "127.attacker.example:8080", "[::1",
+                           "127.0.0.1:0", "localhost:80800", "192.168.1.20:8080"})
     EXPECT_EQ(refusal(checkKioskRequest(kioskRequest("GET", {{"host", host}}), 8080)), "403 host_not_allowed") << host;
-  EXPECT_EQ(refusal(checkKioskRequest(kioskRequest("GET", {{"host", "127.0.0.1"}}), 80)), "allowed") << "port 80 need not be written";
+  EXPECT_EQ(refusal(checkKioskRequest(kioskRequest("GET", {{"host", "127.0.0.1"}}), 80)), "allowed")
+      << "port 80 need not be written";
   EXPECT_EQ(refusal(checkKioskRequest(kioskRequest("GET", {}), 8080)), "400 bad_request");
 }
 
 TEST(KioskRequests, TakeChangesFromTheirOwnPageAndInJsonOnly) {
-  const std::map<std::string, std::string> own = {{"host", "127.0.0.1:8080"}, {"content-type", "application/json; charset=utf-8"}};
+  const std::map<std::string, std::string> own = {{"host", "127.0.0.1:8080"},
+                                                  {"content-type", "application/json; charset=utf-8"}};
   EXPECT_EQ(refusal(checkKioskRequest(kioskRequest("POST", own, "{}"), 8080)), "allowed");
   auto with = [&](std::string name, std::string value) {
     auto headers = own;
@@ -47,10 +49,13 @@ TEST(KioskRequests, TakeChangesFromTheirOwnPageAndInJsonOnly) {
   EXPECT_EQ(refusal(checkKioskRequest(with("origin", "null"), 8080)), "403 origin_not_allowed");
   EXPECT_EQ(refusal(checkKioskRequest(with("sec-fetch-site", "cross-site"), 8080)), "403 origin_not_allowed");
   EXPECT_EQ(refusal(checkKioskRequest(with("sec-fetch-site", "same-origin"), 8080)), "allowed");
-  for (const char* type : {"text/plain", "application/x-www-form-urlencoded", "multipart/form-data; boundary=x", "", "application/jsonx"})
+  for (const char* type :
+       {"text/plain", "application/x-www-form-urlencoded", "multipart/form-data; boundary=x", "", "application/jsonx"})
     EXPECT_EQ(refusal(checkKioskRequest(with("content-type", type), 8080)), "415 unsupported_media_type") << type;
-  EXPECT_EQ(refusal(checkKioskRequest(kioskRequest("POST", {{"host", "127.0.0.1:8080"}}), 8080)), "allowed") << "no body, no type";
-  EXPECT_EQ(refusal(checkKioskRequest(kioskRequest("GET", {{"host", "127.0.0.1:8080"}, {"origin", "http://attacker.example"}}), 8080)),
+  EXPECT_EQ(refusal(checkKioskRequest(kioskRequest("POST", {{"host", "127.0.0.1:8080"}}), 8080)), "allowed")
+      << "no body, no type";
+  EXPECT_EQ(refusal(checkKioskRequest(
+                kioskRequest("GET", {{"host", "127.0.0.1:8080"}, {"origin", "http://attacker.example"}}), 8080)),
             "allowed")
       << "a read from another page gets nothing it can see (no CORS)";
 }
@@ -67,7 +72,8 @@ TEST(RequestJson, IsRefusedBeyondItsDepthAndListLimits) {
   EXPECT_TRUE(parseRequestJson(std::string(64, '[') + std::string(64, ']')));
   const auto deep = parseRequestJson(std::string(65, '[') + std::string(65, ']'));
   ASSERT_FALSE(deep);
-  EXPECT_NE(deep.error().message.find("nests deeper than 64 levels (at byte 64)"), std::string::npos) << deep.error().message;
+  EXPECT_NE(deep.error().message.find("nests deeper than 64 levels (at byte 64)"), std::string::npos)
+      << deep.error().message;
   // Brackets inside strings are text, not nesting.
   EXPECT_TRUE(parseRequestJson("{\"a\": \"" + std::string(1000, '[') + "\\\"" + std::string(1000, '{') + "\"}"));
   std::string list = "[1";
@@ -86,8 +92,10 @@ TEST(ScanStart, NeedsConsentAndTheVersionOfItsText) {
   EXPECT_EQ(given->consentVersion, "2026-12");
   EXPECT_TRUE(given->fieldRecording);
   EXPECT_FALSE(scanStartFromJson(R"({"consent": false})")->consent);
-  for (const char* bad : {R"({"consent": true})", R"({"consent": "yes"})", R"({"consent": true, "consent_version": "with space"})",
-                          R"({"consent": true, "consent_version": 7})", R"({"consent": true, "consent_version": "v", "extra": 1})", "[]", ""})
+  for (const char* bad :
+       {R"({"consent": true})", R"({"consent": "yes"})", R"({"consent": true, "consent_version": "with space"})",
+        R"({"consent": true, "consent_version": 7})", R"({"consent": true, "consent_version": "v", "extra": 1})", "[]",
+        ""})
     EXPECT_FALSE(scanStartFromJson(bad)) << bad;
   EXPECT_FALSE(testScanFromJson(R"({"keep_frames": "yes"})"));
   EXPECT_TRUE(testScanFromJson("")->keepFrames == false);
@@ -96,13 +104,15 @@ TEST(ScanStart, NeedsConsentAndTheVersionOfItsText) {
 
 TEST(RoutePaths, MatchSegmentBySegmentAndCaptureThePlaceholders) {
   std::vector<std::string> captures;
-  EXPECT_TRUE(matchRoutePath("/api/v1/scans/{id}/garments/{gid}.glb", "/api/v1/scans/ab12/garments/cd34.glb", captures));
+  EXPECT_TRUE(
+      matchRoutePath("/api/v1/scans/{id}/garments/{gid}.glb", "/api/v1/scans/ab12/garments/cd34.glb", captures));
   EXPECT_EQ(captures, (std::vector<std::string>{"ab12", "cd34"}));
   EXPECT_TRUE(matchRoutePath("/api/v1/scans/{id}/garments/{gid}", "/api/v1/scans/ab12/garments/cd34", captures));
   EXPECT_EQ(captures, (std::vector<std::string>{"ab12", "cd34"}));
-  for (const char* path : {"/api/v1/scans/ab12/garments/cd34.glb/", "/api/v1/scans/ab12/garments/.glb", "/api/v1/scans/../garments/x.glb",
-                           "/api/v1/scans/ab12/garments/c.d.glb", "/api/v1/scans//garments/cd34.glb", "api/v1/scans/ab12/garments/cd34.glb",
-                           "/api/v1/scans/ab12/garments", "", "/"})
+  for (const char* path :
+       {"/api/v1/scans/ab12/garments/cd34.glb/", "/api/v1/scans/ab12/garments/.glb", "/api/v1/scans/../garments/x.glb",
+        "/api/v1/scans/ab12/garments/c.d.glb", "/api/v1/scans//garments/cd34.glb",
+        "api/v1/scans/ab12/garments/cd34.glb", "/api/v1/scans/ab12/garments", "", "/"})
     EXPECT_FALSE(matchRoutePath("/api/v1/scans/{id}/garments/{gid}.glb", path, captures)) << path;
   EXPECT_FALSE(matchRoutePath("/share/{token}", "/share/..", captures));
   // Linear in a hostile path, however long.

@@ -21,8 +21,8 @@ struct ListenAddress {
 // The download links' listener, the only one that answers the shop's network: GET /share/ only,
 // over HTTPS (its own TLS, or a reverse proxy's on this machine).
 struct DownloadsConfig {
-  std::optional<ListenAddress> listen;  // none: no download links
-  std::string publicUrl;                // https://HOST[:PORT], as customers' phones reach it
+  std::optional<ListenAddress> listen;                  // none: no download links
+  std::string publicUrl;                                // https://HOST[:PORT], as customers' phones reach it
   std::optional<std::filesystem::path> tlsCertificate;  // PEM; with tlsKey, the listener speaks TLS
   std::optional<std::filesystem::path> tlsKey;          // PEM; mode 0600, or the credential "tls-key"
   std::chrono::seconds linkLifetime{15 * 60};
@@ -32,20 +32,20 @@ struct DownloadsConfig {
 };
 
 struct DaemonConfig {
-  ListenAddress listen;  // the kiosk's: a loopback address
+  ListenAddress listen;                   // the kiosk's: a loopback address
   std::size_t maxRequestBytes = 4 << 20;  // a sketch of 100,000 points with times and pressures
-  std::filesystem::path uiFolder;           // served at /
-  std::filesystem::path dataFolder;         // the store: scans.db and scans/<id>/ (sealed)
+  std::filesystem::path uiFolder;         // served at /
+  std::filesystem::path dataFolder;       // the store: scans.db and scans/<id>/ (sealed)
   // Outside systemd, the file (mode 0600) of the station key that wraps every scan's key; under
   // systemd the credential "station-key" instead.
   std::optional<std::filesystem::path> stationKeyFile;
   // Where plaintext work in progress lives: a tmpfs or ramfs folder; none: $RUNTIME_DIRECTORY, else
   // /dev/shm/scanstation-<uid>.
   std::optional<std::filesystem::path> workFolder;
-  std::chrono::seconds retention{24 * 3600};  // customer scans older than this are deleted
+  std::chrono::seconds retention{24 * 3600};              // customer scans older than this are deleted
   std::chrono::seconds auditRetention{90LL * 24 * 3600};  // audit entries older than this are deleted
-  std::string rigBackend;                   // sim:RECORDING[?faults], or hardware:STATION_WIRING
-  std::optional<std::filesystem::path> rigDefinition;  // must agree with the rig's own, if given
+  std::string rigBackend;                                 // sim:RECORDING[?faults], or hardware:STATION_WIRING
+  std::optional<std::filesystem::path> rigDefinition;     // must agree with the rig's own, if given
   // Whether the raw frames of customers who gave the separate field-recording consent are kept, in
   // their scan's folder (deleted with it): regression data for the simulated rig.
   bool fieldRecordings = false;

@@ -54,8 +54,8 @@ struct GarmentRequest {
 
   // A change of colour and nothing else: the garment needs no refitting.
   bool onlyColour() const {
-    return colour && pattern.empty() && parameters.empty() && strokes.empty() && !sketch && moves.empty() && !tension && !density &&
-           over.empty();
+    return colour && pattern.empty() && parameters.empty() && strokes.empty() && !sketch && moves.empty() && !tension &&
+           !density && over.empty();
   }
 };
 
@@ -80,7 +80,8 @@ class GarmentService {
   Result<GarmentRow> create(const std::string& scanId, const GarmentRequest& request);
   // Only parameters and strokes, or moves, tension and density change; returns the garment and
   // every one refitted over it.
-  Result<std::vector<GarmentRow>> update(const std::string& scanId, const std::string& id, const GarmentRequest& request);
+  Result<std::vector<GarmentRow>> update(const std::string& scanId, const std::string& id,
+                                         const GarmentRequest& request);
   Result<GarmentRow> find(const std::string& scanId, const std::string& id);
   Result<std::vector<GarmentRow>> list(const std::string& scanId);
   Status remove(const std::string& scanId, const std::string& id);
@@ -97,7 +98,8 @@ class GarmentService {
  private:
   // The scan's kept dressing, read and kept when there is none and the scan is still there.
   Result<std::shared_ptr<Dressing>> dressing(const std::string& scanId);
-  // The body and the scan's garments; refers to `dressing`, which the caller keeps (and the lock held) while it is used.
+  // The body and the scan's garments; refers to `dressing`, which the caller keeps (and the lock held) while it is
+  // used.
   Result<Scene> sceneOf(Dressing& dressing, const std::string& scanId);
   Result<const garment::Garment*> fitted(Dressing& dressing, const GarmentRow& row);
   // What a garment is fitted from: a library pattern's parameters, or a sketch's outline and density.
@@ -106,11 +108,14 @@ class GarmentService {
     garment::Parameters parameters;
     std::optional<garment::SketchOutline> outline;
   };
-  Result<Cut> patternCut(const Dressing& dressing, const GarmentRow& row, garment::Parameters base, const GarmentRequest& request) const;
+  Result<Cut> patternCut(const Dressing& dressing, const GarmentRow& row, garment::Parameters base,
+                         const GarmentRequest& request) const;
   Result<Cut> sketchCut(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request);
-  // The garment's cut as stored (its row's parameters; a sketch's outline from its garment.json), changed by the request.
+  // The garment's cut as stored (its row's parameters; a sketch's outline from its garment.json), changed by the
+  // request.
   Result<Cut> cutOf(Dressing& dressing, const GarmentRow& row, const GarmentRequest& request);
-  Result<const garment::Garment*> underOf(Dressing& dressing, const GarmentRow& row);  // the garment it is worn over, or null
+  Result<const garment::Garment*> underOf(Dressing& dressing,
+                                          const GarmentRow& row);  // the garment it is worn over, or null
   Status fitAndStore(Dressing& dressing, GarmentRow& row, const Cut& cut, bool isNew);
   // The garment as `next` (its row's new revision) describes it, in next's colour, written whole,
   // then its row.
@@ -118,7 +123,7 @@ class GarmentService {
 
   Store& store_;
   EventBus& events_;
-  std::mutex mutex_;  // the work: fits, exports, a dressing's garments
+  std::mutex mutex_;      // the work: fits, exports, a dressing's garments
   std::mutex keptMutex_;  // dressings_ and recent_ only, never held for long
   std::map<std::string, std::shared_ptr<Dressing>> dressings_;
   std::vector<std::string> recent_;  // the dressings' scans, least recently used first

@@ -27,10 +27,10 @@
 namespace scanstation::server {
 
 enum class Access {
-  Public,    // the kiosk and anyone on the listening interface
-  ScanOwner, // the customer's token of that scan (Authorization: Bearer), or the operator's
-  Operator,  // the operator's token
-  ShareLink, // a download link's secret, in the path (/share/{token}): what a phone was given
+  Public,     // the kiosk and anyone on the listening interface
+  ScanOwner,  // the customer's token of that scan (Authorization: Bearer), or the operator's
+  Operator,   // the operator's token
+  ShareLink,  // a download link's secret, in the path (/share/{token}): what a phone was given
 };
 
 struct EndpointInfo {
@@ -46,15 +46,15 @@ struct HttpOptions {
   std::size_t maxRequestBytes = 4 << 20;  // a sketch of 100,000 points with times and pressures
   std::filesystem::path uiFolder;
   std::string operatorToken;
-  DownloadsConfig downloads;        // the links' listener, if on
-  std::optional<TlsIdentity> tls;   // its certificate and key, when it speaks TLS itself
+  DownloadsConfig downloads;       // the links' listener, if on
+  std::optional<TlsIdentity> tls;  // its certificate and key, when it speaks TLS itself
 };
 
 class HttpApi {
  public:
   // Listens (port 0: any free one) and serves, on threads of its own, until stop().
-  static Result<std::unique_ptr<HttpApi>> start(const HttpOptions& options, ScanService& scans, GarmentService& garments,
-                                                Store& store, EventBus& events);
+  static Result<std::unique_ptr<HttpApi>> start(const HttpOptions& options, ScanService& scans,
+                                                GarmentService& garments, Store& store, EventBus& events);
   ~HttpApi();
   HttpApi(const HttpApi&) = delete;
   HttpApi& operator=(const HttpApi&) = delete;

@@ -34,8 +34,8 @@
 namespace scanstation::server {
 
 struct HttpRequest {
-  std::string method;                         // GET, HEAD, POST, ...
-  std::string path;                           // percent-decoded, without the query
+  std::string method;                          // GET, HEAD, POST, ...
+  std::string path;                            // percent-decoded, without the query
   std::map<std::string, std::string> headers;  // names in lower case
   std::map<std::string, std::string> query;
   std::string body;

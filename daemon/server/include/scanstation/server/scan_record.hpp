@@ -40,9 +40,9 @@ struct ScanRecord {
   std::string id;  // 32 lower-case hex digits
   ScanKind kind = ScanKind::Customer;
   ScanState state = ScanState::ConsentGiven;
-  std::string stage;      // the stage working or last worked on; empty before the capture
-  double progress = 0;    // of that stage, 0..1
-  std::string failure;    // why it failed; empty unless failed
+  std::string stage;             // the stage working or last worked on; empty before the capture
+  double progress = 0;           // of that stage, 0..1
+  std::string failure;           // why it failed; empty unless failed
   std::int64_t createdAtMs = 0;  // Unix time, milliseconds
   std::int64_t updatedAtMs = 0;
   Consent consent;

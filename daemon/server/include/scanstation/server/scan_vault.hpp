@@ -121,7 +121,8 @@ Status sealFileAtomically(const std::filesystem::path& path, const SecretKey& ke
 Status sealFileAtomically(const std::filesystem::path& path, SealWriter&& writer);
 // Reads a sealed file (its sealed bytes once) and opens it whole, or chunk by chunk into `consume`;
 // errors are prefixed with the file's path.
-Result<std::vector<std::byte>> openFile(const std::filesystem::path& path, const SecretKey& key, std::string_view context);
+Result<std::vector<std::byte>> openFile(const std::filesystem::path& path, const SecretKey& key,
+                                        std::string_view context);
 Status openFileStream(const std::filesystem::path& path, const SecretKey& key, std::string_view context,
                       const PlainConsumer& consume);
 

@@ -19,7 +19,7 @@
 namespace scanstation::server {
 
 struct ShareLink {
-  std::string token;  // the secret in the link's path: 32 hex digits
+  std::string token;             // the secret in the link's path: 32 hex digits
   std::int64_t expiresAtMs = 0;  // Unix time
 };
 
@@ -49,8 +49,8 @@ class ShareLinks {
   std::size_t perScan_;
   Clock now_;
   mutable std::mutex mutex_;
-  std::unordered_map<std::string, Opened> byDigest_;  // by the token's digest
-  std::uint64_t issued_ = 0;  // orders a scan's links, to end the oldest
+  std::unordered_map<std::string, Opened> byDigest_;           // by the token's digest
+  std::uint64_t issued_ = 0;                                   // orders a scan's links, to end the oldest
   std::unordered_map<std::string, std::uint64_t> issueOrder_;  // by the token's digest
 };
 

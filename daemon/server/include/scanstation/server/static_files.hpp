@@ -31,7 +31,8 @@ class StaticFiles {
     std::string contentType;
     std::string contentSecurityPolicy;  // pages only: their inline import map by its hash
   };
-  StaticFiles(std::filesystem::path folder, std::map<std::string, Entry> files) : folder_(std::move(folder)), files_(std::move(files)) {}
+  StaticFiles(std::filesystem::path folder, std::map<std::string, Entry> files)
+      : folder_(std::move(folder)), files_(std::move(files)) {}
 
   std::filesystem::path folder_;
   std::map<std::string, Entry> files_;  // by URL path

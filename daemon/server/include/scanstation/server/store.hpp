@@ -9,14 +9,14 @@
 // on tmpfs or ramfs (checked at open). A deletion destroys the wrapped key first (crypto-shredding).
 //
 // A scan's garments: a row each (its pattern, parameters, a sketched garment's outline, the
-// garment it is worn over, its revision) and their files in scans/<id>/garments/<gid>.<revision>/ (a folder that appears
-// whole; a change writes the next revision, then moves the row to it, then removes the old one).
+// garment it is worn over, its revision) and their files in scans/<id>/garments/<gid>.<revision>/ (a folder that
+// appears whole; a change writes the next revision, then moves the row to it, then removes the old one).
 //
 // Nothing is written into a scan's folder directly: work in progress (a stage's output, a
 // garment's next revision) is made in plain in a work folder (in RAM, outside the data folder),
 // sealed by the store into a staging folder inside the scan's folder and moved into place under
-// its lock, only while the scan exists and is not being deleted. A deletion marks the scan first, so no write can land in its folder once its
-// deletion has begun: a fit that finishes afterwards gets NotFound and its output goes with its
+// its lock, only while the scan exists and is not being deleted. A deletion marks the scan first, so no write can land
+// in its folder once its deletion has begun: a fit that finishes afterwards gets NotFound and its output goes with its
 // work folder.
 //
 // What it keeps is private and leaves nothing behind: the data folder is 0700 (tightened at
@@ -69,7 +69,7 @@ struct AuditEntry {
 std::string deletedScanReference(const std::string& scanId);
 
 struct GarmentRow {
-  std::string id;      // 16 lower-case hex digits
+  std::string id;  // 16 lower-case hex digits
   std::string scanId;
   std::string pattern;
   std::string parameters;  // a JSON object, name -> value
@@ -134,7 +134,8 @@ class Store {
   // final path, first into a staging name inside the scan's folder, then moved into place and
   // synced. NotFound while the scan has no row or is being deleted, InvalidState when something
   // is there already: then nothing of it is kept in the scan's folder.
-  Status moveIntoScan(const std::string& id, const std::filesystem::path& complete, const std::filesystem::path& relative);
+  Status moveIntoScan(const std::string& id, const std::filesystem::path& complete,
+                      const std::filesystem::path& relative);
   // The plain bytes of the scan's file `relative`; Corrupt when it does not open (altered, moved
   // from another scan or name, its key destroyed), NotFound when it is not there.
   Result<std::string> readScanFile(const std::string& id, const std::filesystem::path& relative) const;
@@ -158,7 +159,8 @@ class Store {
   // else updated (parameters, sketch, colour, revision, updated_at_ms) -- together, and only
   // while its scan exists and is not being deleted (NotFound otherwise). Then the folder of
   // `replaced`, the revision before, is removed.
-  Status commitGarment(const GarmentRow& garment, const std::filesystem::path& complete, const std::optional<GarmentRow>& replaced);
+  Status commitGarment(const GarmentRow& garment, const std::filesystem::path& complete,
+                       const std::optional<GarmentRow>& replaced);
   Status deleteGarment(const std::string& scanId, const std::string& id);
   Result<std::optional<GarmentRow>> findGarment(const std::string& scanId, const std::string& id) const;
   Result<std::vector<GarmentRow>> listGarments(const std::string& scanId) const;  // oldest first
@@ -175,7 +177,7 @@ class Store {
   Status execute(const std::string& sql) const;
   Status migrate(std::int64_t found);
   Status pseudonymiseDeletedScans();  // in the audit log of a schema before 5
-  Status assignScanKeys();  // to the scans of a schema before 6
+  Status assignScanKeys();            // to the scans of a schema before 6
   Status checkStationKey() const;
   Status recover();
   Status sealPlainFiles();  // left by a schema before 6
